@@ -207,6 +207,10 @@ void Simulation::update_temperature() {
     if (case_.stages.empty()) return;
     const StageConfig& s = case_.stages[stage_];
     temperature_ = s.temperature_start + (s.temperature_end - s.temperature_start) * stage_fraction();
+    // A cylinder's radius also moves with its servo or prescribed radial velocity: every step.
+    for (auto& w : walls_)
+        if (!w.is_plane())
+            w.radius = w.mechanical_radius * (1.0 + w.thermal_expansion * (temperature_ - w.reference_temperature));
     // Radii, masses, inertias and the sintering kinetics change only with the temperature.
     if (temperature_ == applied_temperature_) return;
     applied_temperature_ = temperature_;
@@ -226,9 +230,6 @@ void Simulation::update_temperature() {
         p_.inv_mass[i] = 1.0 / (scale * p_.mass[i]);
         p_.inv_inertia[i] = 1.0 / (scale * 0.4 * p_.mass[i] * r * r);
     }
-    for (auto& w : walls_)
-        if (!w.is_plane())
-            w.radius = w.mechanical_radius * (1.0 + w.thermal_expansion * (temperature_ - w.reference_temperature));
 }
 
 // Mass scaling. A number scales every particle alike. "auto" gives every particle the factor that

@@ -1,0 +1,101 @@
+// Moving cylinders through the engine: a prescribed radial velocity, thermal expansion of the die
+// on top of it, and the radial pressure servo (an isostatic preload presses the die this way).
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "sinterdem/core/constants.hpp"
+#include "sinterdem/engine/simulation.hpp"
+#include "support/rig.hpp"
+
+namespace {
+
+using sdem::Vec3;
+
+constexpr double kR = 1e-4;  // particle radius [m]
+
+// One NiAl particle on the axis of a die of radius r_die (no contact: only the wall moves).
+sdem::Case lone_particle_in_die(double r_die) {
+    sdem::Case c = rig::base_case();
+    c.materials.push_back(rig::material("NiAl", 5910.0, 183e9, 0.34));
+    c.materials.push_back(rig::rigid_material("steel"));
+    c.interactions.push_back(rig::damping_ratio("NiAl", "NiAl", 0.3));
+    c.interactions.push_back(rig::damping_ratio("NiAl", "steel", 0.3));
+    c.particles.records.push_back(rig::particle(1, "NiAl", {0, 0, 0}, kR));
+    c.walls.push_back(rig::cylinder("die", "steel", {0, 0, -kR}, {0, 0, 1}, r_die));
+    return c;
+}
+
+const sdem::Wall& die(const sdem::Simulation& sim) { return sim.walls().at(0); }
+
+TEST(MovingDie, RadialVelocityMovesTheRadiusAtConstantTemperature) {
+    rig::ThreadScope one(1);
+    const double r0 = 3.0 * kR, v = -1e-3;  // m/s, closing
+    sdem::Case c = lone_particle_in_die(r0);
+    sdem::WallControl closing;
+    closing.mode = sdem::WallControl::Mode::Velocity;
+    closing.radial_velocity = v;
+    c.stages[0].walls["die"] = closing;
+    sdem::Simulation sim(c);
+    const double dt = 1e-3;
+    rig::run_for(sim, 0.1, dt);
+    EXPECT_NEAR(die(sim).radius, r0 + v * sim.time(), 1e-12 * r0);
+    EXPECT_LT(die(sim).radius, r0 - 0.9e-4);
+}
+
+TEST(MovingDie, ThermalExpansionActsOnTheMovedRadius) {
+    rig::ThreadScope one(1);
+    const double r0 = 3.0 * kR, v = -1e-3, alpha = 10.7e-6;
+    sdem::Case c = lone_particle_in_die(r0);
+    c.walls[0].thermal_expansion = alpha;
+    c.stages[0] = rig::stage("heating", 0.1);
+    c.stages[0].temperature_end = 1293.0;  // 1000 K of heating over the stage
+    sdem::WallControl closing;
+    closing.mode = sdem::WallControl::Mode::Velocity;
+    closing.radial_velocity = v;
+    c.stages[0].walls["die"] = closing;
+    sdem::Simulation sim(c);
+    rig::run_for(sim, 0.05, 1e-3);
+    const double t = sim.time();
+    const double temperature = 293.0 + 1000.0 * t / 0.1;
+    EXPECT_NEAR(sim.temperature(), temperature, 1e-9);
+    EXPECT_NEAR(die(sim).radius, (r0 + v * t) * (1.0 + alpha * (temperature - 293.0)), 1e-12 * r0);
+}
+
+// A central sphere and a ring of six around it in one plane: the pressure-controlled die closes
+// on the ring until its normal force is the target pressure times its lateral area over the
+// specimen height (2 pi R_die 2 r). In equilibrium every ring particle carries the same radial
+// force, so the die pressure must reach the target exactly, whatever the packing's stiffness.
+TEST(MovingDie, RadialPressureServoReachesTheTarget) {
+    rig::ThreadScope one(1);
+    sdem::Case c = rig::base_case();
+    c.materials.push_back(rig::material("NiAl", 5910.0, 183e9, 0.34));
+    c.materials.push_back(rig::rigid_material("steel"));
+    c.interactions.push_back(rig::damping_ratio("NiAl", "NiAl", 0.7));
+    c.interactions.push_back(rig::damping_ratio("NiAl", "steel", 0.7));
+    c.simulation.mass_scaling = 1.0;
+    c.particles.records.push_back(rig::particle(0, "NiAl", {0, 0, 0}, kR));
+    for (int k = 0; k < 6; ++k) {
+        const double phi = sdem::kPi * k / 3.0;
+        c.particles.records.push_back(
+            rig::particle(k + 1, "NiAl", {2.0 * kR * std::cos(phi), 2.0 * kR * std::sin(phi), 0}, kR));
+    }
+    const double r_die = 3.02 * kR;  // a 2 % gap: the servo must first close it
+    c.walls.push_back(rig::cylinder("die", "steel", {0, 0, -kR}, {0, 0, 1}, r_die));
+    const double p = 20e6;
+    sdem::WallControl pressure;
+    pressure.mode = sdem::WallControl::Mode::Pressure;
+    pressure.pressure_start = pressure.pressure_end = p;
+    c.stages[0].walls["die"] = pressure;
+    sdem::Simulation sim(c);
+    const double dt = sim.critical_time_step();
+    rig::run_for(sim, 40000 * dt, dt);
+    const sdem::Wall& w = die(sim);
+    const double area = 2.0 * sdem::kPi * w.radius * 2.0 * kR;
+    EXPECT_NEAR(sim.wall_pressure_area(w), area, 1e-9 * area);
+    EXPECT_EQ(w.contacts, 6);
+    EXPECT_NEAR(w.normal_force / (p * area), 1.0, 1e-3);
+    EXPECT_LT(w.radius, 3.0 * kR);  // it closed the gap and pressed the ring in
+}
+
+}  // namespace
