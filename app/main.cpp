@@ -139,8 +139,6 @@ int main(int argc, char** argv) {
         if (*run) {
             run_options.out_dir = out_dir;
             if (threads >= 0) run_options.threads = threads;
-            if (run_options.resume)
-                throw sdem::InputError("--resume: this build cannot resume runs yet (checkpoints are not written)");
             return run_command(case_path, run_set, run_options);
         }
         if (*check) return check_command(case_path, check_set);

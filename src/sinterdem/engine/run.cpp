@@ -17,9 +17,12 @@
 #include "sinterdem/analysis/stress.hpp"
 #include "sinterdem/core/constants.hpp"
 #include "sinterdem/core/error.hpp"
+#include "sinterdem/engine/checkpoint.hpp"
+#include "sinterdem/engine/interrupt.hpp"
 #include "sinterdem/engine/simulation.hpp"
 #include "sinterdem/generate/specimen.hpp"
 #include "sinterdem/io/case_writer.hpp"
+#include "sinterdem/io/particle_file.hpp"
 #include "sinterdem/output/atomic_file.hpp"
 #include "sinterdem/output/csv.hpp"
 #include "sinterdem/output/run_folder.hpp"
@@ -63,37 +66,35 @@ double plane_position(const Wall& w) {
     return a[k] > 1.0 - 1e-12 ? w.point[k] : dot(w.point, n);
 }
 
-// Non-finite values are a run-time failure that names the particle and the time.
-void check_finite(const Simulation& sim) {
-    const auto& p = sim.particles();
-    for (std::size_t i = 0; i < p.size(); ++i) {
-        const Vec3& x = p.x[i];
-        const Vec3& v = p.v[i];
-        if (!std::isfinite(x.x + x.y + x.z + v.x + v.y + v.z))
-            throw RuntimeFailure(fmt::format(
-                "particle {} has a non-finite position or velocity at t = {} s (step {}): the time step is "
-                "too large for the contact stiffness, or the input is unstable",
-                p.id[i], sim.time(), sim.steps()));
-    }
-}
-
 class Runner {
 public:
-    Runner(const Case& c, const RunOptions& o, Clock::time_point start)
-        : start_(start), options_(o), folder_(RunFolder::prepare(o.out_dir, o.force, o.resume)), sim_(c) {
+    // RESUME: the verified checkpoint of this folder to continue from (nullptr: a new run).
+    Runner(const Case& c, const RunOptions& o, Clock::time_point start, std::uint64_t fingerprint,
+           const Checkpoint* resume)
+        : start_(start),
+          options_(o),
+          folder_(RunFolder::prepare(o.out_dir, o.force, o.resume)),
+          sim_(c),
+          fingerprint_(fingerprint) {
         const auto& cs = sim_.config();
         explicit_dt_ = cs.simulation.time_step.value_or(0.0);
-        dt_ = explicit_dt_ > 0.0 ? explicit_dt_ : sim_.critical_time_step();
-        if (!(dt_ > 0.0) || !std::isfinite(dt_))
-            throw InputError(input_error_message(cs.path, cs.line_of("simulation.time_step"), "simulation.time_step",
-                                                 "the automatic time step could not be estimated (no particles?); give a "
-                                                 "value in seconds"));
-        min_dt_ = max_dt_ = dt_;
         total_duration_ = 0.0;
         for (const auto& s : cs.stages) total_duration_ += s.duration;
         history_every_ = cs.output.history_every.value_or(total_duration_ / 200.0);
         for (auto id : cs.output.track) track_ids_.push_back(id);
         is_tty_ = isatty(STDERR_FILENO) != 0;
+        if (resume) {
+            restore(*resume);
+        } else {
+            dt_ = explicit_dt_ > 0.0 ? explicit_dt_ : sim_.critical_time_step();
+            if (!(dt_ > 0.0) || !std::isfinite(dt_))
+                throw InputError(input_error_message(cs.path, cs.line_of("simulation.time_step"),
+                                                     "simulation.time_step",
+                                                     "the automatic time step could not be estimated (no "
+                                                     "particles?); give a value in seconds"));
+            min_dt_ = max_dt_ = dt_;
+        }
+        last_checkpoint_ = Clock::now();
     }
 
     // A generated specimen: specimen.csv/.vtu go into the run folder, its quality into
@@ -103,18 +104,61 @@ public:
         specimen_ = g.quality;
     }
 
+    // Returns the exit code: 0, or 130 / 143 after a signal.
     int run() {
+        try {
+            return run_stages();
+        } catch (const RuntimeFailure& e) {
+            // The outputs so far stay readable; the checkpoint of the last good state is kept, never
+            // replaced by the failed one.
+            status_ = "failed";
+            error_ = e.what();
+            try {
+                history_.flush();
+                track_.flush();
+                write_summary();
+            } catch (const std::exception&) {
+                // The failure being reported matters more than a summary that could not be written.
+            }
+            if (!have_checkpoint_) throw;
+            throw RuntimeFailure(fmt::format("{}; the checkpoint of the last good state (t = {} s, step {}) is kept in {}",
+                                             e.what(), checkpoint_time_, checkpoint_steps_,
+                                             folder_.path(kCheckpointPath).string()));
+        }
+    }
+
+private:
+    double wall_seconds() const {
+        return wall_offset_ + std::chrono::duration<double>(Clock::now() - start_).count();
+    }
+
+    int run_stages() {
         const auto& cs = sim_.config();
-        write_resolved_case();
-        open_logs();
-        write_history_row();
-        write_track_rows();
+        std::size_t first = 0;
+        bool inside_first = false;  // resumed in the middle of stage `first`: it has begun already
         double t = 0.0;
-        for (std::size_t k = 0; k < cs.stages.size(); ++k) {
+        if (resumed_) {
+            reopen_logs();
+            first = resume_.stage + (resume_.stage_finished ? 1 : 0);
+            inside_first = !resume_.stage_finished;
+            // Stage start times summed in the same order as an uninterrupted run sums them.
+            for (std::size_t k = 0; k < first && k < cs.stages.size(); ++k) t += cs.stages[k].duration;
+            if (!options_.quiet)
+                fmt::print(stderr, "sinterdem: resuming at t = {} s (step {}) from {}\n", sim_.time(), sim_.steps(),
+                           folder_.path(kCheckpointPath).string());
+        } else {
+            write_resolved_case();
+            open_logs();
+            write_history_row();
+            write_track_rows();
+            save_checkpoint(0, false);
+            if (const int signal = pending_interrupt()) return interrupted(signal);
+        }
+        for (std::size_t k = first; k < cs.stages.size(); ++k) {
             const StageConfig& stage = cs.stages[k];
-            sim_.begin_stage(k, t);
+            if (!(inside_first && k == first)) sim_.begin_stage(k, t);
             const double t_end = t + stage.duration;
-            run_stage(t_end);
+            if (const int signal = run_stage(k, t_end)) return interrupted(signal);
             t = t_end;
             sim_.set_time(t_end);
             write_history_row();
@@ -123,9 +167,12 @@ public:
             history_.flush();
             track_.flush();
             write_summary();
+            save_checkpoint(k, true);
+            if (const int signal = pending_interrupt()) return interrupted(signal);
         }
         history_.close();
         track_.close();
+        status_ = "completed";
         write_summary();
         if (!options_.quiet)
             fmt::print(stderr, "sinterdem: finished {} steps in {:.1f} s; results in {}\n", sim_.steps(),
@@ -133,33 +180,143 @@ public:
         return kExitOk;
     }
 
-private:
-    double wall_seconds() const { return std::chrono::duration<double>(Clock::now() - start_).count(); }
-
-    void run_stage(double t_end) {
+    // Steps stage K to T_END. Returns 0 when it ended, or the signal that stopped it after the
+    // checkpoint was written.
+    int run_stage(std::size_t k, double t_end) {
         const auto& cs = sim_.config();
+        const auto every = std::chrono::duration<double>(cs.output.checkpoint_every);
         for (;;) {
             const double remaining = t_end - sim_.time();
             if (remaining <= 1e-12 * std::max(1.0, std::abs(t_end))) break;
-            if (explicit_dt_ <= 0.0 && sim_.steps() % kTimeStepRefresh == 0) {
-                dt_ = sim_.critical_time_step();
-                min_dt_ = std::min(min_dt_, dt_);
-                max_dt_ = std::max(max_dt_, dt_);
-            }
+            if (sim_.steps() % kTimeStepRefresh == 0) refresh_time_step();
             // The last step of a stage is shortened (or a near-multiple stretched by < 1e-6) so the
             // stage ends exactly on time.
             const bool last = remaining <= dt_ * (1.0 + 1e-6);
             const double step = last ? remaining : dt_;
-            sim_.advance(step);
+            sim_.advance(step);  // throws RuntimeFailure on a non-finite state
             if (last) sim_.set_time(t_end);
             if (sim_.steps() % std::uint64_t(cs.output.track_every) == 0) write_track_rows();
             if (sim_.time() >= next_history_ - 1e-12 * std::abs(next_history_) && !last) write_history_row();
-            if (sim_.steps() % 1000 == 0) {
-                check_finite(sim_);
-                progress();
+            if (sim_.steps() % 1000 == 0) progress();
+            // Checkpoints only read the state, so when they happen does not change the results.
+            if (const int signal = pending_interrupt()) {
+                save_checkpoint(k, false);
+                return signal;
             }
+            if (sim_.steps() % 16 == 0 && Clock::now() - last_checkpoint_ >= every) save_checkpoint(k, false);
         }
-        check_finite(sim_);
+        return 0;
+    }
+
+    // Every kTimeStepRefresh steps: the step taken since the last refresh (or the given one, about
+    // to be taken) must not exceed the stability limit of the contacts as they are now; then the
+    // automatic step follows them.
+    void refresh_time_step() {
+        const Simulation::TimeStepBounds b = sim_.time_step_bounds();
+        if (dt_ > b.stability)
+            throw RuntimeFailure(fmt::format(
+                "the time step {:.6g} s exceeds the stability limit {:.6g} s of the contacts of particle {} at t = {} s "
+                "(step {}): {}",
+                dt_, b.stability, b.particle, sim_.time(), sim_.steps(),
+                explicit_dt_ > 0.0 ? "give a smaller [simulation] time_step"
+                                   : "the contacts stiffened faster than the automatic time step follows; lower "
+                                     "time_step_safety"));
+        if (explicit_dt_ > 0.0) return;
+        dt_ = sim_.config().simulation.time_step_safety * std::min(b.rayleigh, b.stability);
+        min_dt_ = std::min(min_dt_, dt_);
+        max_dt_ = std::max(max_dt_, dt_);
+    }
+
+    // After a signal: the checkpoint is written (run_stage), now the outputs so far.
+    int interrupted(int signal) {
+        status_ = "interrupted";
+        interrupted_by_ = interrupt_name(signal);
+        history_.flush();
+        track_.flush();
+        write_summary();
+        fmt::print(stderr,
+                   "sinterdem: interrupted by {} at t = {} s (step {}); outputs so far and the checkpoint (t = {} s) are in "
+                   "{}; continue with --resume\n",
+                   interrupted_by_, sim_.time(), sim_.steps(), checkpoint_time_, options_.out_dir);
+        return interrupt_exit_code(signal);
+    }
+
+    // Writes DIR/checkpoint/checkpoint.bin atomically, with the logs flushed first so that their
+    // recorded lengths are on the disk. STAGE is the current stage, FINISHED whether its
+    // end-of-stage outputs are written.
+    void save_checkpoint(std::size_t stage, bool finished) {
+        last_checkpoint_ = Clock::now();
+        // A state whose step already exceeds the stability limit is on its way to blowing up:
+        // keep the previous checkpoint.
+        if (dt_ > sim_.time_step_bounds().stability) return;
+        history_.flush();
+        track_.flush();
+        RunnerState r;
+        r.stage = stage;
+        r.stage_finished = finished;
+        r.time_step = dt_;
+        r.time_step_min = min_dt_;
+        r.time_step_max = max_dt_;
+        r.next_history = next_history_;
+        r.max_ratio = max_ratio_;
+        r.max_unbalanced = max_unbalanced_;
+        r.last_ratio = last_ratio_;
+        r.last_unbalanced = last_unbalanced_;
+        r.max_elastic = max_elastic_;
+        r.max_contact_force = max_contact_force_;
+        r.wall_seconds = wall_seconds();
+        r.history_bytes = history_.size();
+        r.track_bytes = track_.is_open() ? track_.size() : 0;
+        nlohmann::json outputs;
+        outputs["snapshots"] = snapshots_;
+        outputs["specimen"] = specimen_;
+        outputs["stages_exceeding_limits"] = quasi_static_violations_;
+        r.outputs_json = outputs.dump();
+        const std::string bytes = encode_checkpoint(sim_, r, fingerprint_);
+        std::filesystem::create_directories(folder_.path("checkpoint"));
+        folder_.record(kCheckpointPath);
+        write_file_atomically(folder_.path(kCheckpointPath), bytes);
+        have_checkpoint_ = true;
+        checkpoint_time_ = sim_.time();
+        checkpoint_steps_ = sim_.steps();
+    }
+
+    void restore(const Checkpoint& cp) {
+        restore_simulation(sim_, cp, folder_.path(kCheckpointPath).string());
+        const RunnerState& r = cp.runner;
+        dt_ = r.time_step;
+        min_dt_ = r.time_step_min;
+        max_dt_ = r.time_step_max;
+        next_history_ = r.next_history;
+        max_ratio_ = r.max_ratio;
+        max_unbalanced_ = r.max_unbalanced;
+        last_ratio_ = r.last_ratio;
+        last_unbalanced_ = r.last_unbalanced;
+        max_elastic_ = r.max_elastic;
+        max_contact_force_ = r.max_contact_force;
+        wall_offset_ = r.wall_seconds;
+        const nlohmann::json outputs = nlohmann::json::parse(r.outputs_json, nullptr, false);
+        if (outputs.is_discarded() || !outputs.is_object())
+            throw InputError(fmt::format("cannot resume from {}: its output record is damaged",
+                                         folder_.path(kCheckpointPath).string()));
+        snapshots_ = outputs.value("snapshots", nlohmann::json::object());
+        specimen_ = outputs.value("specimen", nlohmann::json());
+        quasi_static_violations_ = outputs.value("stages_exceeding_limits", std::vector<std::string>{});
+        resume_ = r;
+        resumed_ = true;
+        have_checkpoint_ = true;
+        checkpoint_time_ = cp.time;
+        checkpoint_steps_ = cp.steps;
+    }
+
+    // Cuts the logs back to their length at the checkpoint: rows written after it are written again.
+    void reopen_logs() {
+        folder_.record("history.csv");
+        history_.reopen_for_resume(folder_.path("history.csv"), resume_.history_bytes);
+        if (!track_ids_.empty()) {
+            folder_.record("track.csv");
+            track_.reopen_for_resume(folder_.path("track.csv"), resume_.track_bytes);
+        }
     }
 
     void progress() {
@@ -410,6 +567,10 @@ private:
         j["time"] = sim_.time();
         j["snapshots"] = snapshots_.is_null() ? nlohmann::json::object() : snapshots_;
         if (!specimen_.is_null()) j["specimen"] = specimen_;
+        // "running" while stages remain, then "completed", "interrupted" or "failed".
+        j["status"] = status_;
+        if (!interrupted_by_.empty()) j["interrupted_by"] = interrupted_by_;
+        if (!error_.empty()) j["error"] = error_;
         folder_.record("summary.json");
         write_file_atomically(folder_.path("summary.json"), j.dump(2) + "\n");
     }
@@ -418,6 +579,14 @@ private:
     RunOptions options_;
     RunFolder folder_;
     Simulation sim_;
+    std::uint64_t fingerprint_ = 0;
+    bool resumed_ = false;
+    RunnerState resume_;  // where a resumed run continues
+    Clock::time_point last_checkpoint_;
+    bool have_checkpoint_ = false;
+    double checkpoint_time_ = 0.0, wall_offset_ = 0.0;
+    std::uint64_t checkpoint_steps_ = 0;
+    std::string status_ = "running", interrupted_by_, error_;
     AppendLog history_, track_;
     std::vector<std::int64_t> track_ids_;
     nlohmann::json snapshots_ = nlohmann::json::object();
@@ -435,6 +604,36 @@ private:
 int run_case(const Case& c, const RunOptions& options) {
     const int threads = options.threads.value_or(c.simulation.threads);
     if (threads > 0) omp_set_num_threads(threads);
+    const std::uint64_t fingerprint = case_fingerprint(c);
+    std::optional<Checkpoint> checkpoint;
+    if (options.resume) {
+        if (options.force)
+            throw InputError("--force and --resume cannot be combined: --force discards the run in " +
+                             options.out_dir + " that --resume would continue");
+        checkpoint = read_checkpoint(std::filesystem::path(options.out_dir) / kCheckpointPath);
+        if (checkpoint->fingerprint != fingerprint)
+            throw InputError(fmt::format(
+                "cannot resume the run in {}: its checkpoint was written for another case (the resolved case or its "
+                "particles differ from {}); resume with the case file and --set options the run was started with, or "
+                "start afresh with --force",
+                options.out_dir, c.path));
+        if (checkpoint->program_version != SINTERDEM_VERSION && !options.quiet)
+            fmt::print(stderr,
+                       "sinterdem: WARNING: the checkpoint was written by sinterdem {}, this is {}; the results may "
+                       "differ in the last bits from an uninterrupted run\n",
+                       checkpoint->program_version, SINTERDEM_VERSION);
+    }
+    const InterruptScope interrupts;
+    if (c.particles.generate && checkpoint) {
+        // The run being resumed generated its specimen: build the simulation from specimen.csv as
+        // it did; the checkpoint then supplies the state (including the placed punch).
+        Case g = c;
+        g.particles.file =
+            std::filesystem::absolute(std::filesystem::path(options.out_dir) / "specimen.csv").lexically_normal().string();
+        g.particles.records = read_particle_file(g.particles.file);
+        Runner runner(g, options, Clock::now(), fingerprint, &*checkpoint);
+        return runner.run();
+    }
     if (c.particles.generate) {
         // Claim the folder first, so that a refused folder fails before a long generation; the
         // runner then takes over this (still empty) claim.
@@ -445,11 +644,11 @@ int run_case(const Case& c, const RunOptions& options) {
             std::filesystem::absolute(std::filesystem::path(options.out_dir) / "specimen.csv").lexically_normal().string();
         RunOptions o = options;
         o.force = !options.resume;
-        Runner runner(g.updated_case, o, start);
+        Runner runner(g.updated_case, o, start, fingerprint, nullptr);
         runner.attach_specimen(g);
         return runner.run();
     }
-    Runner runner(c, options, Clock::now());
+    Runner runner(c, options, Clock::now(), fingerprint, checkpoint ? &*checkpoint : nullptr);
     return runner.run();
 }
 

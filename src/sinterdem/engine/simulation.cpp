@@ -651,13 +651,59 @@ void Simulation::advance(double dt) {
     update_temperature();
     if (needs_rebuild()) rebuild();
     compute_forces();
-#pragma omp parallel for schedule(static) if (n >= kParallelMin)
+    // The guard against non-finite values rides on the last pass over the particles: x - x is 0
+    // for a finite x and NaN for inf or NaN, so one sum per particle and an OR over particles
+    // (order-independent) tell whether anything went wrong. A non-finite force or torque makes the
+    // velocity non-finite, so x, v and w cover the whole state.
+    int bad = 0;
+#pragma omp parallel for schedule(static) reduction(| : bad) if (n >= kParallelMin)
     for (std::size_t i = 0; i < n; ++i) {
-        p_.v[i] += (h * p_.inv_mass[i]) * p_.f[i];
-        p_.w[i] += (h * p_.inv_inertia[i]) * p_.t[i];
+        const Vec3 vi = p_.v[i] + (h * p_.inv_mass[i]) * p_.f[i];
+        const Vec3 wi = p_.w[i] + (h * p_.inv_inertia[i]) * p_.t[i];
+        p_.v[i] = vi;
+        p_.w[i] = wi;
+        const Vec3& xi = p_.x[i];
+        const double z = (xi.x - xi.x) + (xi.y - xi.y) + (xi.z - xi.z) + (vi.x - vi.x) + (vi.y - vi.y) +
+                         (vi.z - vi.z) + (wi.x - wi.x) + (wi.y - wi.y) + (wi.z - wi.z);
+        bad |= static_cast<int>(z != 0.0);
     }
     update_servos(dt);
     ++steps_;
+    if (bad) fail_non_finite();
+}
+
+void Simulation::fail_non_finite() const {
+    const auto finite = [](const Vec3& a) { return std::isfinite(a.x) && std::isfinite(a.y) && std::isfinite(a.z); };
+    const std::size_t n = p_.size(), nw = walls_.size();
+    // The lowest id among the bad particles, so the message does not depend on the storage order.
+    std::size_t bad = n;
+    for (std::size_t i = 0; i < n; ++i)
+        if (!(finite(p_.x[i]) && finite(p_.v[i]) && finite(p_.w[i]) && finite(p_.f[i]) && finite(p_.t[i])) &&
+            (bad == n || p_.id[i] < p_.id[bad]))
+            bad = i;
+    if (bad == n) throw RuntimeFailure(fmt::format("a non-finite value appeared at t = {} s (step {})", time_, steps_));
+    const std::size_t i = bad;
+    const char* what = !finite(p_.x[i])   ? "position"
+                       : !finite(p_.f[i]) ? "force"
+                       : !finite(p_.t[i]) ? "torque"
+                       : !finite(p_.v[i]) ? "velocity"
+                                          : "angular velocity";
+    std::string culprit;
+    auto pair_culprit = [&](std::uint32_t k) {
+        if (!culprit.empty() || !pc_.touching[k] || (finite(pc_.force[k]) && finite(pc_.torque_j[k]))) return;
+        culprit = fmt::format("; the force of the contact between particles {} and {} is not finite",
+                              p_.id[pairs_.owner[k]], p_.id[pairs_.partner[k]]);
+    };
+    for (std::uint32_t k = pairs_.begin[i]; k < pairs_.begin[i + 1]; ++k) pair_culprit(k);
+    for (std::uint32_t s = pairs_.as_partner_begin[i]; s < pairs_.as_partner_begin[i + 1]; ++s)
+        pair_culprit(pairs_.as_partner[s]);
+    for (std::size_t wl = 0; wl < nw && culprit.empty(); ++wl)
+        if (wc_.touching[i * nw + wl] && !finite(wc_.force[i * nw + wl]))
+            culprit = fmt::format("; the force of its contact with wall '{}' is not finite", walls_[wl].name);
+    throw RuntimeFailure(fmt::format(
+        "particle {} has a non-finite {} at t = {} s (step {}){}: the time step is too large for the contact "
+        "stiffness, or the input is unstable",
+        p_.id[i], what, time_, steps_, culprit));
 }
 
 double Simulation::wall_pressure_area(const Wall& w) const {
@@ -701,7 +747,7 @@ void Simulation::update_servos(double dt) {
     }
 }
 
-double Simulation::critical_time_step() const {
+Simulation::TimeStepBounds Simulation::time_step_bounds() const {
     const std::size_t n = p_.size();
     double dt_r = std::numeric_limits<double>::infinity();
     // Rayleigh step of every particle with its scaled mass.
@@ -749,14 +795,27 @@ double Simulation::critical_time_step() const {
     // It leaves out the damping and the coupling of translation and rotation in the slip mode, so
     // time_step_safety above 0.2 can be unstable with strong damping (docs/design.md).
     double omega2 = 0.0;
+    std::size_t stiffest = n;
     for (std::size_t i = 0; i < n; ++i) {
         const double r = p_.radius[i];
-        omega2 = std::max(omega2, 2.0 * (kn[i] + kt[i]) * p_.inv_mass[i]);
-        omega2 = std::max(omega2, 2.0 * kt[i] * r * r * p_.inv_inertia[i]);
+        const double o = std::max(2.0 * (kn[i] + kt[i]) * p_.inv_mass[i], 2.0 * kt[i] * r * r * p_.inv_inertia[i]);
+        if (o > omega2) {
+            omega2 = o;
+            stiffest = i;
+        }
     }
-    const double dt_c = omega2 > 0.0 ? 2.0 / std::sqrt(omega2) : std::numeric_limits<double>::infinity();
-    return case_.simulation.time_step_safety * std::min(dt_r, dt_c);
+    TimeStepBounds b;
+    b.rayleigh = dt_r;
+    b.stability = omega2 > 0.0 ? 2.0 / std::sqrt(omega2) : std::numeric_limits<double>::infinity();
+    if (stiffest < n) b.particle = p_.id[stiffest];
+    return b;
 }
+
+double Simulation::critical_time_step() const {
+    const TimeStepBounds b = time_step_bounds();
+    return case_.simulation.time_step_safety * std::min(b.rayleigh, b.stability);
+}
+
 
 double Simulation::kinetic_energy() const {
     return deterministic_sum<double>(p_.size(), [&](std::size_t i) {

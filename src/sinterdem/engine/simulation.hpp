@@ -134,12 +134,24 @@ public:
     void set_wall_point(std::size_t w, const Vec3& point) { walls_[w].point = point; }
     void set_wall_radius(std::size_t w, double radius) { walls_[w].mechanical_radius = walls_[w].radius = radius; }
 
-    // One velocity-Verlet step of length dt.
+    // One velocity-Verlet step of length dt. Throws RuntimeFailure, naming the particle and the
+    // time, when a position, velocity or angular velocity (so also a force or torque) is not
+    // finite after the step.
     void advance(double dt);
 
     // time_step_safety x critical step (Rayleigh step of the stiffest particle, and the
     // Gershgorin bound on the stiffness of the current contacts); see docs/design.md.
     double critical_time_step() const;
+
+    // The two bounds critical_time_step() takes the smaller of, without the safety factor.
+    // `stability` = 2 / omega_max of the current contacts is the limit of the explicit scheme: a
+    // step above it is a run-time failure; `particle` is the id of the particle that sets it
+    // (-1 without contacts).
+    struct TimeStepBounds {
+        double rayleigh = 0.0, stability = 0.0;
+        std::int64_t particle = -1;
+    };
+    TimeStepBounds time_step_bounds() const;
 
     // Diagnostics.
     double kinetic_energy() const;  // with the scaled masses the dynamics uses [J]
@@ -157,6 +169,12 @@ public:
     double wall_pressure_area(const Wall& w) const;
 
 private:
+    // engine/checkpoint.cpp saves and restores the whole state.
+    friend struct CheckpointAccess;
+
+    // Names the first particle with a non-finite state (and its contact whose force is not
+    // finite) and throws RuntimeFailure; advance() calls it when its check finds one.
+    [[noreturn]] void fail_non_finite() const;
     void update_temperature();
     void choose_mass_scaling();
     bool needs_rebuild() const;
