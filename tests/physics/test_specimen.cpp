@@ -22,6 +22,7 @@
 #include "sinterdem/generate/specimen.hpp"
 #include "sinterdem/io/case_reader.hpp"
 #include "sinterdem/io/particle_file.hpp"
+#include "support/case_text.hpp"
 #include "support/rig.hpp"
 
 namespace {
@@ -43,56 +44,12 @@ struct Options {
 // An 80/20 NiAl/Al2O3 mix by volume with narrower distributions than the reference powder, so
 // that a specimen of a few hundred particles spans several of the coarsest grains.
 std::string case_text(const Options& o) {
-    std::string s = fmt::format(R"(
-[simulation]
-time_step = "auto"
-mass_scaling = 1e6
-seed = {}
-
-[[material]]
-name = "NiAl"
-density = 5910.0
-young_modulus = 183e9
-poisson_ratio = 0.34
-
-[[material]]
-name = "Al2O3"
-density = 3970.0
-young_modulus = 404e9
-poisson_ratio = 0.232
-
-[[material]]
-name = "steel"
-density = 7850.0
-young_modulus = inf
-poisson_ratio = 0.3
-
-[[interaction]]
-materials = ["NiAl", "NiAl"]
-friction = 0.3
-restitution = 0.5
-
-[[interaction]]
-materials = ["NiAl", "Al2O3"]
-friction = 0.3
-restitution = 0.5
-
-[[interaction]]
-materials = ["Al2O3", "Al2O3"]
-friction = 0.3
-restitution = 0.5
-
-[[interaction]]
-materials = ["NiAl", "steel"]
-friction = 0.1
-restitution = 0.5
-
-[[interaction]]
-materials = ["Al2O3", "steel"]
-friction = 0.1
-restitution = 0.5
-
-[particles.generate]
+    std::string s = fmt::format("[simulation]\ntime_step = \"auto\"\nmass_scaling = 1e6\nseed = {}\n\n", o.seed) +
+                    casetext::niAl() + casetext::al2o3() + casetext::rigid_steel() +
+                    casetext::interaction("NiAl", "NiAl") + casetext::interaction("NiAl", "Al2O3") +
+                    casetext::interaction("Al2O3", "Al2O3") + casetext::interaction("NiAl", "steel", "0.1") +
+                    casetext::interaction("Al2O3", "steel", "0.1");
+    s += fmt::format(R"([particles.generate]
 container = "{}"
 count = {}
 relative_density = {}
@@ -106,43 +63,15 @@ size = {{ distribution = "lognormal", median_diameter = 10e-6, sigma_ln = 0.2, m
 material = "Al2O3"
 volume_fraction = 0.2
 size = {{ distribution = "lognormal", median_diameter = 6e-6, sigma_ln = 0.2, min_diameter = 4e-6, max_diameter = 9e-6 }}
+
 )",
-                                o.seed, o.container, o.count, o.density);
+                     o.container, o.count, o.density);
     if (o.container == "die") {
-        s += R"(
-[[wall]]
-name = "floor"
-type = "plane"
-point = [0.0, 0.0, 0.0]
-normal = [0.0, 0.0, 1.0]
-material = "steel"
-)";
-        if (o.punch)
-            s += R"(
-[[wall]]
-name = "punch"
-type = "plane"
-point = [0.0, 0.0, 1.0]
-normal = [0.0, 0.0, -1.0]
-material = "steel"
-)";
-        s += fmt::format(R"(
-[[wall]]
-name = "die"
-type = "cylinder"
-point = [0.0, 0.0, 0.0]
-axis = [0.0, 0.0, 1.0]
-radius = {}
-material = "steel"
-)",
-                         o.die_radius);
+        s += casetext::floor_plane();
+        if (o.punch) s += casetext::plane("punch", "[0.0, 0.0, 1.0]", "[0.0, 0.0, -1.0]");
+        s += casetext::cylinder("die", "[0.0, 0.0, 0.0]", "[0.0, 0.0, 1.0]", fmt::format("{}", o.die_radius));
     } else {
-        s += fmt::format(R"(
-[domain]
-min = [0.0, 0.0, 0.0]
-max = [{0}, {0}, {0}]
-periodic = [{1}, {1}, true]
-)",
+        s += fmt::format("[domain]\nmin = [0.0, 0.0, 0.0]\nmax = [{0}, {0}, {0}]\nperiodic = [{1}, {1}, true]\n",
                          o.box, o.periodic ? "true" : "false");
     }
     s += "\n[[stage]]\n" + o.stage + "\n\n[output]\nsnapshots = \"stage_end\"\n";

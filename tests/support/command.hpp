@@ -14,6 +14,8 @@
 #include <string>
 #include <vector>
 
+#include "support/case_text.hpp"
+
 namespace cmd {
 
 struct Result {
@@ -34,28 +36,10 @@ inline Result sinterdem(const std::string& args, const std::string& env = "") {
     return r;
 }
 
-// The tables shared by the command-line tests' small cases: steel-like 1 mm spheres of material
-// "m" from p.csv resting on a plane floor, with a 1 µs step; SIMULATION_LINES go into
-// [simulation]. Callers append their [[stage]] and [output] tables.
+// The command-line tests' small case (casetext::floor_case_head): material "m" from p.csv on a
+// plane floor; SIMULATION_LINES go into [simulation]. Callers append [[stage]] and [output].
 inline std::string floor_case_head(const std::string& simulation_lines = "") {
-    return "[simulation]\ntime_step = 1e-6\n" + simulation_lines + R"([[material]]
-name = "m"
-density = 7800.0
-young_modulus = 2e11
-poisson_ratio = 0.3
-[[interaction]]
-materials = ["m", "m"]
-friction = 0.3
-restitution = 0.5
-[particles]
-file = "p.csv"
-[[wall]]
-name = "floor"
-type = "plane"
-point = [0.0, 0.0, 0.0]
-normal = [0.0, 0.0, 1.0]
-material = "m"
-)";
+    return casetext::floor_case_head("p.csv", simulation_lines);
 }
 
 // Whether the system interpreter the report uses can plot.

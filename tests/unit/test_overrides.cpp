@@ -1,7 +1,6 @@
 // Command-line overrides of case keys (--set KEY=VALUE): addressing, value parsing, validation
 // by the normal reader, messages that name the option, and the record in the resolved case.
 #include <gtest/gtest.h>
-#include <unistd.h>
 
 #include <filesystem>
 #include <fstream>
@@ -11,56 +10,19 @@
 #include "sinterdem/core/error.hpp"
 #include "sinterdem/io/case_reader.hpp"
 #include "sinterdem/io/case_writer.hpp"
+#include "support/case_text.hpp"
+#include "support/test_dir.hpp"
 
 namespace sdem {
 namespace {
 
 namespace fs = std::filesystem;
 
-const std::string kCase = R"toml([simulation]
-time_step = 1e-6
-
-[[material]]
-name = "NiAl"
-density = 5910.0
-young_modulus = 183e9
-poisson_ratio = 0.34
-
-[[material]]
-name = "steel"
-density = 7850.0
-young_modulus = inf
-poisson_ratio = 0.3
-
-[[interaction]]
-materials = ["NiAl", "NiAl"]
-friction = 0.3
-restitution = 0.5
-
-[[interaction]]
-materials = ["NiAl", "steel"]
-friction = 0.1
-restitution = 0.5
-
-[particles]
-file = "p.csv"
-
-[[wall]]
-name = "floor"
-type = "plane"
-point = [0.0, 0.0, 0.0]
-normal = [0.0, 0.0, 1.0]
-material = "steel"
-
-[[wall]]
-name = "punch"
-type = "plane"
-point = [0.0, 0.0, 1e-3]
-normal = [0.0, 0.0, -1.0]
-material = "steel"
-area = 1e-6
-
-[[stage]]
+const std::string kCase = "[simulation]\ntime_step = 1e-6\n\n" + casetext::niAl() + casetext::rigid_steel() +
+                          casetext::interaction("NiAl", "NiAl") + casetext::interaction("NiAl", "steel", "0.1") +
+                          casetext::particle_file("p.csv") + casetext::floor_plane() +
+                          casetext::plane("punch", "[0.0, 0.0, 1e-3]", "[0.0, 0.0, -1.0]", "steel", "area = 1e-6\n") +
+                          R"toml([[stage]]
 name = "loading"
 duration = 1.0
 walls.punch = { pressure = [0.0, 30e6] }
@@ -74,16 +36,11 @@ temperature = 1673.0
 class Overrides : public ::testing::Test {
 protected:
     void SetUp() override {
-        dir_ = fs::temp_directory_path() / ("sinterdem_overrides_" + std::to_string(::getpid()) + "_" +
-                                            ::testing::UnitTest::GetInstance()->current_test_info()->name());
-        fs::remove_all(dir_);
-        fs::create_directories(dir_);
         std::ofstream(dir_ / "p.csv") << "id,material,x,y,z,radius\n1,NiAl,0,0,2e-4,1e-4\n2,NiAl,3e-4,0,2e-4,1e-4\n";
     }
-    void TearDown() override { fs::remove_all(dir_); }
 
     Case parse(const std::vector<std::string>& sets, const std::string& text = kCase) {
-        return parse_case(text, (dir_ / "case.toml").string(), dir_.string(), sets);
+        return parse_case(text, (dir_ / "case.toml").string(), dir_.path().string(), sets);
     }
     // The message of the InputError that the overrides cause ("" if none).
     std::string error(const std::vector<std::string>& sets, const std::string& text = kCase) {
@@ -95,14 +52,14 @@ protected:
         return "";
     }
 
-    fs::path dir_;
+    support::TestDir dir_{"sinterdem_overrides"};
 };
 
 bool has(const std::string& text, const std::string& part) { return text.find(part) != std::string::npos; }
 
 TEST_F(Overrides, NoOverridesIsThePlainReader) {
     const Case a = parse({});
-    const Case b = parse_case(kCase, (dir_ / "case.toml").string(), dir_.string());
+    const Case b = parse_case(kCase, (dir_ / "case.toml").string(), dir_.path().string());
     EXPECT_EQ(a.stages.size(), b.stages.size());
     EXPECT_TRUE(a.overrides.empty());
     EXPECT_EQ(case_to_toml(a), case_to_toml(b));
@@ -258,7 +215,7 @@ TEST_F(Overrides, RecordedInTheResolvedCase) {
     EXPECT_TRUE(has(text, "# --set stage.sintering.temperature=1573\n")) << text;
     EXPECT_TRUE(has(text, "# --set simulation.threads=2\n")) << text;
     // The resolved case carries the overridden values itself.
-    const Case back = parse_case(text, (dir_ / "resolved.toml").string(), dir_.string());
+    const Case back = parse_case(text, (dir_ / "resolved.toml").string(), dir_.path().string());
     EXPECT_EQ(back.stages[1].temperature_start, 1573.0);
     EXPECT_EQ(back.simulation.threads, 2);
 }
