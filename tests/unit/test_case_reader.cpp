@@ -1,6 +1,5 @@
 // Case-file reader, particle-file reader and resolved-case writer (spec §3, §4 case.toml).
 #include <gtest/gtest.h>
-#include <unistd.h>
 
 #include <cmath>
 #include <filesystem>
@@ -15,6 +14,8 @@
 #include "sinterdem/io/case_reader.hpp"
 #include "sinterdem/io/case_writer.hpp"
 #include "sinterdem/io/particle_file.hpp"
+#include "support/case_text.hpp"
+#include "support/test_dir.hpp"
 
 namespace sdem {
 namespace {
@@ -38,26 +39,8 @@ min = [0.0, 0.0, 0.0]
 max = [1e-3, 1e-3, 1e-3]
 periodic = [false, false, false]
 
-[[material]]
-name = "NiAl"
-density = 5910.0                # kg/m^3
-young_modulus = 183e9           # Pa (inf: rigid)
-poisson_ratio = 0.34
-thermal_expansion = 11.5e-6     # 1/K
-reference_temperature = 293.0   # K
-
-[[material]]
-name = "steel"
-density = 7850
-young_modulus = inf
-poisson_ratio = 0.3
-
-[[interaction]]
-materials = ["NiAl", "NiAl"]
-friction = 0.3
-restitution = 0.5
-
-[interaction.sintering]
+)toml" + casetext::niAl("thermal_expansion = 11.5e-6     # 1/K\nreference_temperature = 293.0   # K\n") +
+                          casetext::rigid_steel("7850") + casetext::interaction("NiAl", "NiAl") + R"toml([interaction.sintering]
 onset_temperature = 1273.0
 atomic_volume = 1.20e-29
 diffusion_prefactor = 2.55e-5
@@ -67,37 +50,10 @@ dihedral_angle = 147.0
 surface_energy = 1.57
 driving_force = true
 
-[[interaction]]
-materials = ["steel", "NiAl"]
-friction = 0.2
-damping_ratio = 0.3
-
-[particles]
-file = "particles.csv"
-
-[[wall]]
-name = "floor"
-type = "plane"
-point = [0.0, 0.0, 0.0]
-normal = [0.0, 0.0, 1.0]
-material = "steel"
-
-[[wall]]
-name = "die"
-type = "cylinder"
-point = [0.0, 0.0, 0.0]
-axis = [0.0, 0.0, 2.0]
-radius = 1e-4
-material = "steel"
-
-[[wall]]
-name = "punch"
-type = "plane"
-point = [0.0, 0.0, 4e-4]
-normal = [0.0, 0.0, -1.0]
-material = "steel"
-
-[[stage]]
+)toml" + casetext::interaction("steel", "NiAl", "0.2", "damping_ratio = 0.3") +
+                          casetext::particle_file("particles.csv") + casetext::floor_plane() +
+                          casetext::cylinder("die", "[0.0, 0.0, 0.0]", "[0.0, 0.0, 2.0]", "1e-4") +
+                          casetext::plane("punch", "[0.0, 0.0, 4e-4]", "[0.0, 0.0, -1.0]") + R"toml([[stage]]
 name = "loading"
 duration = 1980.0
 temperature = [293.0, 293.0]
@@ -126,7 +82,7 @@ id,material,x,y,z,radius
 2,NiAl,4e-5,0.0,1e-5,1.5e-5
 )csv";
 
-const std::string kFileBlock = "[particles]\nfile = \"particles.csv\"\n";
+const std::string kFileBlock = casetext::particle_file("particles.csv");
 
 const std::string kGenerateBlock = R"toml([particles.generate]
 container = "die"
@@ -163,17 +119,10 @@ void write_file(const fs::path& p, const std::string& text) {
 
 class CaseReader : public ::testing::Test {
 protected:
-    void SetUp() override {
-        const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-        dir_ = fs::temp_directory_path() / fmt::format("sdem_case_{}_{}", getpid(), info->name());
-        fs::remove_all(dir_);
-        fs::create_directories(dir_);
-        write_file(dir_ / "particles.csv", kParticles);
-    }
-    void TearDown() override { fs::remove_all(dir_); }
+    void SetUp() override { write_file(dir_ / "particles.csv", kParticles); }
 
     std::string case_path() const { return (dir_ / "case.toml").string(); }
-    Case parse(const std::string& text) const { return parse_case(text, case_path(), dir_.string()); }
+    Case parse(const std::string& text) const { return parse_case(text, case_path(), dir_.path().string()); }
 
     // The error names the case file and the line of `marker` (0: no line), the key path and the
     // expectation.
@@ -194,7 +143,7 @@ protected:
         }
     }
 
-    fs::path dir_;
+    support::TestDir dir_{"sdem_case"};
 };
 
 void expect_vec(const Vec3& a, const Vec3& b, const std::string& what) {
@@ -479,7 +428,7 @@ TEST_F(CaseReader, MissingCaseFileNamesIt) {
         EXPECT_NE(std::string(e.what()).find(missing), std::string::npos) << e.what();
         EXPECT_NE(std::string(e.what()).find("does not exist"), std::string::npos) << e.what();
     }
-    EXPECT_THROW(read_case(dir_.string()), InputError);  // a folder
+    EXPECT_THROW(read_case(dir_.path().string()), InputError);  // a folder
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -665,23 +614,9 @@ TEST_F(CaseReader, EveryTouchingPairNeedsAnInteraction) {
                  "materials 'NiAl' and 'steel' can touch (particles of 'NiAl' and wall 'floor') but no [[interaction]] "
                  "covers them; add an [[interaction]] with materials = [\"NiAl\", \"steel\"]");
     // Particle material x particle material, with the pair missing among two particle materials.
-    text = replace(kCase, "[[interaction]]", R"toml([[material]]
-name = "Al2O3"
-density = 3950
-young_modulus = 380e9
-poisson_ratio = 0.22
-
-[[interaction]]
-materials = ["Al2O3", "Al2O3"]
-friction = 0.3
-restitution = 0.5
-
-[[interaction]]
-materials = ["Al2O3", "steel"]
-friction = 0.3
-restitution = 0.5
-
-[[interaction]])toml");
+    text = replace(kCase, "[[interaction]]",
+                   casetext::al2o3() + casetext::interaction("Al2O3", "Al2O3") +
+                       casetext::interaction("Al2O3", "steel") + "[[interaction]]");
     write_file(dir_ / "particles.csv", kParticles + "3,Al2O3,6e-5,0,1e-5,1e-5\n");
     expect_error(text, "file = \"particles.csv\"", "particles.file",
                  "add an [[interaction]] with materials = [\"NiAl\", \"Al2O3\"]");
@@ -717,6 +652,79 @@ TEST_F(CaseReader, ParticlesRules) {
         EXPECT_EQ(msg.rfind((dir_ / "particles.csv").string() + ":7: key 'material'", 0), 0u) << msg;
         EXPECT_NE(msg.find("unknown material 'Cu'"), std::string::npos) << msg;
     }
+}
+
+TEST_F(CaseReader, ParticlesMustFitTheWallsAndEachOther) {
+    const std::string file = (dir_ / "particles.csv").string();
+    auto particle_error = [&](const std::string& text) -> std::string {
+        try {
+            parse(text);
+        } catch (const InputError& e) {
+            return e.what();
+        }
+        return "";
+    };
+    // A punch normal pointing out of the die: every particle is behind it; the first is named.
+    std::string e = particle_error(replace(kCase, "normal = [0.0, 0.0, -1.0]", "normal = [0.0, 0.0, 1.0]"));
+    EXPECT_EQ(e.rfind(file + ":3: particle 0 at [0, 0, 1e-05] lies outside the plane wall 'punch' (" + case_path() +
+                          ":" + std::to_string(line_of(kCase, "name = \"punch\"") - 1) + ")",
+                      0),
+              0u)
+        << e;
+    // A die narrower than the packing.
+    e = particle_error(replace(kCase, "radius = 1e-4", "radius = 3e-5"));
+    EXPECT_EQ(e.rfind(file + ":6: particle 2 at [4e-05, 0, 1e-05] lies outside the cylinder wall 'die'", 0), 0u) << e;
+    // Radii written as diameters.
+    write_file(dir_ / "particles.csv", "id,material,x,y,z,radius\n0,NiAl,0,0,3e-5,2e-5\n1,NiAl,2e-5,0,3e-5,2e-5\n");
+    e = particle_error(kCase);
+    EXPECT_EQ(e.rfind(file + ":3: particle 1 overlaps particle 0 (line 2) by 2e-05 m, 1 of the smaller radius", 0), 0u)
+        << e;
+}
+
+TEST_F(CaseReader, ParticleMassesMustBeRepresentable) {
+    const std::string file = (dir_ / "particles.csv").string();
+    for (const char* radius : {"1e-100", "1e100"}) {
+        write_file(dir_ / "particles.csv", std::string("id,material,x,y,z,radius\n0,NiAl,0,0,1e-5,1e-5\n1,NiAl,0,0,5e-5,") +
+                                               radius + "\n");
+        try {
+            parse(kCase);
+            ADD_FAILURE() << "radius " << radius << " accepted";
+        } catch (const InputError& e) {
+            const std::string msg = e.what();
+            EXPECT_EQ(msg.rfind(file + ":3: key 'radius': particle 1 of radius ", 0), 0u) << msg;
+            EXPECT_NE(msg.find("and a moment of inertia of"), std::string::npos) << msg;
+            EXPECT_NE(msg.find("expected a radius at which both are finite"), std::string::npos) << msg;
+        }
+    }
+}
+
+TEST_F(CaseReader, RadiiMustStayPositiveAtEveryStageTemperature) {
+    // 1 - 1e-3 (1373 - 293) < 0 at the heating stage.
+    expect_error(replace(kCase, "thermal_expansion = 11.5e-6", "thermal_expansion = -1e-3"), "temperature = 1373.0",
+                 "stage[1].temperature",
+                 "at 1373 K the radii of material 'NiAl' would be scaled by 1 + alpha (T - T_ref) = 1 + -0.001 x "
+                 "(1373 - 293) = -0.08");
+    std::string die = replace(kCase, "radius = 1e-4", "radius = 1e-4\nthermal_expansion = -1e-3");
+    expect_error(die, "temperature = 1373.0", "stage[1].temperature", "the radius of the cylinder wall 'die'");
+    // A stage without a temperature key (293 K) is named by its table: 1 + 1e-2 (293 - 500) < 0.
+    std::string cold = replace(kCase, "thermal_expansion = 11.5e-6", "thermal_expansion = 1e-2");
+    cold = replace(cold, "reference_temperature = 293.0", "reference_temperature = 500.0");
+    cold = replace(cold, "temperature = [293.0, 293.0]\n", "");
+    expect_error(cold, "[[stage]]\nname = \"loading\"", "stage[0].temperature", "at 293 K the radii of material 'NiAl'");
+}
+
+TEST_F(CaseReader, ExtremeDirectionsAndBoxes) {
+    // Tiny and huge components are normalised without underflow or overflow.
+    Case c = parse(replace(kCase, "normal = [0.0, 0.0, 1.0]", "normal = [0.0, 0.0, 1e-320]"));
+    expect_vec(c.walls[0].normal, {0, 0, 1}, "tiny normal");
+    c = parse(replace(kCase, "normal = [0.0, 0.0, 1.0]", "normal = [1e308, 0.0, 1e308]"));
+    EXPECT_DOUBLE_EQ(c.walls[0].normal.x, std::sqrt(0.5));
+    EXPECT_DOUBLE_EQ(c.walls[0].normal.z, std::sqrt(0.5));
+    expect_error(replace(kCase, "normal = [0.0, 0.0, 1.0]", "normal = [0.0, -0.0, 0.0]"), "normal = [0.0, -0.0",
+                 "wall[0].normal", "got a zero vector");
+    expect_error(replace(replace(kCase, "min = [0.0, 0.0, 0.0]", "min = [-1e308, 0.0, 0.0]"), "max = [1e-3, 1e-3, 1e-3]",
+                         "max = [1e308, 1e-3, 1e-3]"),
+                 "max = [1e308", "domain.max", "expected a box of finite size");
 }
 
 TEST_F(CaseReader, GenerateRules) {
@@ -988,6 +996,7 @@ TEST_F(ParticleFile, HeaderErrors) {
     expect_error("\nid,material,x,y,radius\n0,A,0,0,1\n", 2, "key 'z': the header row lacks this required column");
     expect_error("id,material,x,y,z,radius,vx,vy\n0,A,0,0,0,1,0,0\n", 1, "key 'vz'");
     expect_error("id,material,x,y,z,radius,wx,wy,wz,wx\n", 1, "names this column twice");
+    expect_error("id,material,x,y,z,radius,\n0,A,0,0,0,1,\n", 1, "an empty column name as field 7 (a stray comma?)");
     expect_error("id,material,x,y,z,radius\n", 0, "no particles");
 }
 

@@ -17,6 +17,7 @@
 #include "sinterdem/core/constants.hpp"
 #include "sinterdem/core/error.hpp"
 #include "sinterdem/io/particle_file.hpp"
+#include "sinterdem/io/particle_placement.hpp"
 
 namespace sdem {
 
@@ -103,10 +104,14 @@ std::string describe(const toml::node& n) {
 
 // An already normalised vector is kept bit for bit, so that reading a written case gives the
 // same numbers; anything else is divided by its norm.
+// The vector is first scaled by its largest component, so that tiny or huge components (1e-320,
+// 1e300) neither underflow nor overflow in the norm.
 Vec3 normalised(const Vec3& v) {
     double n = norm(v);
     if (std::abs(n - 1.0) <= 4.0 * std::numeric_limits<double>::epsilon()) return v;
-    return (1.0 / n) * v;
+    const double big = std::max({std::abs(v.x), std::abs(v.y), std::abs(v.z)});
+    const Vec3 u{v.x / big, v.y / big, v.z / big};  // not (1 / big) * v: 1 / 1e-320 overflows
+    return (1.0 / norm(u)) * u;
 }
 
 // Command-line overrides (--set KEY=VALUE), applied to the TOML tree before validation.
@@ -507,7 +512,10 @@ private:
     void stages(const Section& root);
     WallControl wall_control(const Section& e, const WallConfig& wall);
     void output(const Section& root);
+    std::vector<std::string> particle_materials() const;
     void check_particle_materials();
+    void check_particle_masses() const;
+    void check_thermal_factors() const;
 
     std::string file_, directory_;
     Case& c_;
@@ -529,6 +537,9 @@ void Parser::run(const toml::table& root_table) {
     stages(root);
     output(root);
     check_particle_materials();
+    check_particle_masses();
+    check_thermal_factors();
+    if (!c_.particles.file.empty()) check_particle_placement(c_);
 }
 
 void Parser::simulation(const Section& root) {
@@ -560,11 +571,16 @@ void Parser::domain(const Section& root) {
     d.present = true;
     d.min = *vec3(*s, "min", true, "an array of 3 finite numbers (m)");
     d.max = *vec3(*s, "max", true, "an array of 3 finite numbers (m), each greater than in domain.min");
-    for (int k = 0; k < 3; ++k)
+    for (int k = 0; k < 3; ++k) {
         if (!(d.max[k] > d.min[k]))
             fail(key_line(*s, "max"), s->key("max"),
                  fmt::format("expected each component greater than in domain.min, got max[{}] = {} <= min[{}] = {}", k,
                              d.max[k], k, d.min[k]));
+        if (!std::isfinite(d.max[k] - d.min[k]))
+            fail(key_line(*s, "max"), s->key("max"),
+                 fmt::format("expected a box of finite size, got max[{}] - min[{}] = {} - ({}), which overflows", k, k,
+                             d.max[k], d.min[k]));
+    }
     if (const toml::node* n = find(*s, "periodic", false, "an array of 3 booleans")) {
         auto a = n->as_array();
         if (!a || a->size() != 3) fail_value(*s, "periodic", *n, "an array of 3 booleans");
@@ -622,7 +638,7 @@ void Parser::walls(const Section& root) {
         w.point = *vec3(s, "point", true, "an array of 3 finite numbers (m)");
         const char* dir_key = w.type == WallConfig::Type::Plane ? "normal" : "axis";
         Vec3 dir = *vec3(s, dir_key, true, "an array of 3 finite numbers, not all zero");
-        if (!(norm(dir) > 0.0) || !std::isfinite(norm(dir)))
+        if (dir.x == 0.0 && dir.y == 0.0 && dir.z == 0.0)
             fail(key_line(s, dir_key), s.key(dir_key),
                  "expected an array of 3 finite numbers, not all zero, got a zero vector");
         (w.type == WallConfig::Type::Plane ? w.normal : w.axis) = normalised(dir);
@@ -958,15 +974,21 @@ void Parser::output(const Section& root) {
         o.checkpoint_every = *v;
 }
 
-// Checks that need both the particles and the rest of the case.
-void Parser::check_particle_materials() {
-    std::vector<std::string> used;  // particle materials, in order of first use
+// Particle materials, in order of first use (records or generated phases).
+std::vector<std::string> Parser::particle_materials() const {
+    std::vector<std::string> used;
     auto use = [&](const std::string& m) {
         if (std::find(used.begin(), used.end(), m) == used.end()) used.push_back(m);
     };
     for (const ParticleRecord& r : c_.particles.records) use(r.material);
     if (c_.particles.generate)
         for (const PhaseConfig& ph : c_.particles.generate->phases) use(ph.material);
+    return used;
+}
+
+// Checks that need both the particles and the rest of the case.
+void Parser::check_particle_materials() {
+    const std::vector<std::string> used = particle_materials();
 
     for (const std::string& m : used) {
         const auto k = static_cast<std::size_t>(c_.material_index(m));
@@ -1004,6 +1026,57 @@ void Parser::check_particle_materials() {
                 missing(c_.line_of(key), key, m, c_.walls[w].material,
                         fmt::format("particles of '{}' and wall '{}'", m, c_.walls[w].name));
             }
+}
+
+// A radius such as 1e-100 m passes "> 0" but gives a moment of inertia that underflows to 0 (and
+// an infinite angular acceleration); 1e100 m overflows the mass. Both must be normal doubles.
+void Parser::check_particle_masses() const {
+    for (const ParticleRecord& r : c_.particles.records) {
+        const MaterialConfig& m = c_.materials[static_cast<std::size_t>(c_.material_index(r.material))];
+        const double mass = m.density * 4.0 / 3.0 * kPi * r.radius * r.radius * r.radius;
+        const double inertia = 0.4 * mass * r.radius * r.radius;
+        if (!std::isnormal(mass) || !std::isnormal(inertia))
+            throw InputError(input_error_message(
+                c_.particles.file, r.line, "radius",
+                fmt::format("particle {} of radius {} m and density {} kg/m^3 (material '{}') has a mass of {} kg and "
+                            "a moment of inertia of {} kg m^2; expected a radius at which both are finite and not "
+                            "below {} (the smallest normal double)",
+                            r.id, r.radius, m.density, m.name, mass, inertia, std::numeric_limits<double>::min())));
+    }
+}
+
+// Radii, and die radii with a thermal_expansion, scale with 1 + alpha (T - T_ref); at a stage
+// temperature where that is <= 0 they would vanish. The ramps are linear, so their ends suffice.
+void Parser::check_thermal_factors() const {
+    struct Scaled {
+        std::string what;  // for the message
+        double alpha, reference;
+    };
+    std::vector<Scaled> scaled;
+    for (const std::string& name : particle_materials()) {
+        const MaterialConfig& m = c_.materials[static_cast<std::size_t>(c_.material_index(name))];
+        scaled.push_back({fmt::format("the radii of material '{}'", name), m.thermal_expansion,
+                          m.reference_temperature});
+    }
+    for (const WallConfig& w : c_.walls)
+        if (w.thermal_expansion)
+            scaled.push_back({fmt::format("the radius of the cylinder wall '{}'", w.name), *w.thermal_expansion,
+                              c_.materials[static_cast<std::size_t>(c_.material_index(w.material))]
+                                  .reference_temperature});
+    for (std::size_t k = 0; k < c_.stages.size(); ++k) {
+        const StageConfig& st = c_.stages[k];
+        for (const double t : {st.temperature_start, st.temperature_end})
+            for (const Scaled& x : scaled) {
+                const double factor = 1.0 + x.alpha * (t - x.reference);
+                if (factor > 0.0 && std::isfinite(factor)) continue;
+                const std::string key = fmt::format("stage[{}].temperature", k);
+                const int line = c_.line_of(key) > 0 ? c_.line_of(key) : c_.line_of(fmt::format("stage[{}]", k));
+                fail(line, key,
+                     fmt::format("at {} K {} would be scaled by 1 + alpha (T - T_ref) = 1 + {} x ({} - {}) = {}; "
+                                 "expected temperatures at which this factor stays > 0",
+                                 t, x.what, x.alpha, t, x.reference, factor));
+            }
+    }
 }
 
 }  // namespace

@@ -110,6 +110,11 @@ std::vector<ParticleRecord> parse_particle_file(std::string_view text, const std
                                  column_list(0, kRequiredColumns), column_list(kRequiredColumns, kColumnCount)));
             for (std::size_t f = 0; f < fields.size(); ++f) {
                 std::string_view name = fields[f];
+                if (name.empty())
+                    fail(path, line_no, "",
+                         fmt::format("the header row has an empty column name as field {} (a stray comma?); "
+                                     "expected column names from {}",
+                                     f + 1, column_list(0, kColumnCount)));
                 int known = -1;
                 for (int k = 0; k < kColumnCount; ++k)
                     if (kColumnNames[static_cast<std::size_t>(k)] == name) known = k;
