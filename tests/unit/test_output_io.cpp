@@ -369,6 +369,36 @@ TEST(RunFolder, ResumeKeepsTheFileList) {
     EXPECT_THROW(RunFolder::prepare(dir, false, true), InputError);
 }
 
+TEST(RunFolder, ForceAndResumeRemoveTemporariesOfInterruptedWritesOnly) {
+    ScratchDir tmp;
+    const fs::path dir = tmp.path() / "out";
+    {
+        RunFolder first = RunFolder::prepare(dir, false, false);
+        write_text(first.path("checkpoint/checkpoint.bin"), "c");
+        first.record("checkpoint/checkpoint.bin");
+    }
+    // What a kill between the write and the rename of an atomic write leaves.
+    write_text(dir / "checkpoint/.checkpoint.bin.tmp.4242", "torn");
+    write_text(dir / "..sinterdem-run.json.tmp.17", "torn");  // the manifest is itself a dot file
+    // Look-alikes that are not ours.
+    write_text(dir / "checkpoint/.checkpoint.bin.tmp.mine", "mine");
+    write_text(dir / "checkpoint/notes.txt", "mine");
+    write_text(dir / ".other.csv.tmp.5", "mine");
+
+    RunFolder::prepare(dir, false, true);
+    EXPECT_FALSE(fs::exists(dir / "checkpoint/.checkpoint.bin.tmp.4242"));
+    EXPECT_FALSE(fs::exists(dir / "..sinterdem-run.json.tmp.17"));
+    EXPECT_EQ(read_text(dir / "checkpoint/checkpoint.bin"), "c");
+    EXPECT_EQ(read_text(dir / "checkpoint/.checkpoint.bin.tmp.mine"), "mine");
+    EXPECT_EQ(read_text(dir / ".other.csv.tmp.5"), "mine");
+
+    write_text(dir / "checkpoint/.checkpoint.bin.tmp.99", "torn");
+    RunFolder::prepare(dir, true, false);
+    EXPECT_FALSE(fs::exists(dir / "checkpoint/.checkpoint.bin.tmp.99"));
+    EXPECT_FALSE(fs::exists(dir / "checkpoint/checkpoint.bin"));  // --force: the old run's checkpoint goes
+    EXPECT_EQ(read_text(dir / "checkpoint/notes.txt"), "mine");
+}
+
 // --- VTU -----------------------------------------------------------------------------------
 
 TEST(Vtu, PointsFileHasConsistentCounts) {

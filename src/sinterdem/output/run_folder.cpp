@@ -67,6 +67,23 @@ void remove_empty_parents(const fs::path& dir, fs::path rel) {
     }
 }
 
+// Removes what a write_file_atomically of DIR/REL left behind when the process died before the
+// rename: ".<name>.tmp.<pid>" next to it. Only that exact pattern, so nothing else is touched.
+void remove_stale_temporaries(const fs::path& dir, const fs::path& rel) {
+    const fs::path folder = (dir / rel).parent_path();
+    std::string prefix(1, '.');  // appended piecewise: GCC 12 warns (-Wrestrict) on "." + s + "..."
+    prefix += rel.filename().string();
+    prefix += ".tmp.";
+    std::error_code ec;
+    for (fs::directory_iterator it(folder, ec), end; !ec && it != end; it.increment(ec)) {
+        const std::string name = it->path().filename().string();
+        if (name.size() <= prefix.size() || name.compare(0, prefix.size(), prefix) != 0) continue;
+        if (name.find_first_not_of("0123456789", prefix.size()) != std::string::npos) continue;
+        std::error_code rm;
+        if (fs::is_regular_file(it->symlink_status(rm))) fs::remove(it->path(), rm);
+    }
+}
+
 }  // namespace
 
 RunFolder RunFolder::prepare(const fs::path& dir, bool force, bool resume) {
@@ -104,6 +121,14 @@ RunFolder RunFolder::prepare(const fs::path& dir, bool force, bool resume) {
         throw InputError(
             fmt::format("{} is not a valid sinterdem run manifest, so the run in {} cannot be resumed",
                         manifest.string(), shown));
+    }
+
+    // Temporaries of atomic writes cut short by a kill are ours; neither --force nor --resume
+    // should leave them around.
+    if ((force || resume) && listed) {
+        remove_stale_temporaries(dir, kManifestName);
+        for (const std::string& entry : *listed)
+            if (const auto rel = safe_relative(entry)) remove_stale_temporaries(dir, *rel);
     }
 
     if (force && listed) {

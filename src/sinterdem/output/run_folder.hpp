@@ -21,6 +21,8 @@ class RunFolder {
     // - FORCE: the files listed in the existing manifest are deleted (and folders that become
     //   empty through that); nothing else is touched. The manifest starts afresh.
     // - RESUME: the manifest's file list is kept and extended.
+    // - FORCE or RESUME: temporaries that interrupted atomic writes of listed files left behind
+    //   (".<file>.tmp.<pid>") are removed.
     // FORCE together with RESUME is an InputError.
     static RunFolder prepare(const std::filesystem::path& dir, bool force, bool resume);
 

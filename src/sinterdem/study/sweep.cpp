@@ -209,8 +209,8 @@ int run_sweep(const SweepOptions& o) {
 
     std::vector<RunResult> results;
     std::vector<std::string> phases;
-    int failures = 0;
-    for (std::size_t k = 0; k < cases.size(); ++k) {
+    int failures = 0, interrupted = 0;
+    for (std::size_t k = 0; k < cases.size() && !interrupted; ++k) {
         RunResult r;
         r.value = spec.values[k];
         r.folder = folders[k];
@@ -225,6 +225,9 @@ int run_sweep(const SweepOptions& o) {
         try {
             const int code = run_case(cases[k], ro);
             if (code != kExitOk) r.status = fmt::format("exit {}", code);
+            // SIGINT / SIGTERM stop the whole sweep: the run has its checkpoint, the table so far
+            // is written below.
+            if (code == kExitSigint || code == kExitSigterm) interrupted = code;
         } catch (const RuntimeFailure& e) {
             r.status = fmt::format("failed: {}", e.what());
         } catch (const InputError& e) {
@@ -262,6 +265,7 @@ int run_sweep(const SweepOptions& o) {
     folder.record("sweep.csv");
     write_file_atomically(folder.path("sweep.csv"), csv);
     if (!o.quiet) fmt::print(stderr, "sinterdem sweep: {} runs; table in {}\n", results.size(), (dir / "sweep.csv").string());
+    if (interrupted) return interrupted;  // no plots: the user asked to stop
 
     int plots = kExitOk;
     try {

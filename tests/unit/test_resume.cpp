@@ -1,0 +1,310 @@
+// Checkpoints, --resume, signals and run-time failures through the command line (spec §2,
+// docs/reliability.md): a run stopped by SIGKILL, SIGINT or SIGTERM and resumed ends with files
+// byte-identical to an uninterrupted run; damaged, foreign or missing checkpoints are refused
+// (exit 2); a run that blows up exits 1 naming the particle and the time and keeps its last good
+// checkpoint.
+#include <gtest/gtest.h>
+
+#include <csignal>
+#include <filesystem>
+#include <fstream>
+#include <functional>
+#include <optional>
+#include <random>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "sinterdem/core/error.hpp"
+#include "sinterdem/engine/checkpoint.hpp"
+#include "sinterdem/output/run_folder.hpp"
+#include "support/command.hpp"
+#include "support/process.hpp"
+
+namespace {
+
+namespace fs = std::filesystem;
+
+// 27 spheres fall into a die under gravity, then a servo punch presses them while the die heats:
+// rebuilds, wall contacts, servo state, thermal expansion, history and track rows. About 22 000
+// steps, a fraction of a second on one thread.
+constexpr const char* kCase = R"([simulation]
+time_step = "auto"
+gravity = [0.0, 0.0, -9.81]
+[[material]]
+name = "m"
+density = 7800.0
+young_modulus = 2e9
+poisson_ratio = 0.3
+thermal_expansion = 1e-5
+[[interaction]]
+materials = ["m", "m"]
+friction = 0.3
+restitution = 0.5
+[particles]
+file = "p.csv"
+[[wall]]
+name = "floor"
+type = "plane"
+point = [0.0, 0.0, 0.0]
+normal = [0.0, 0.0, 1.0]
+material = "m"
+[[wall]]
+name = "die"
+type = "cylinder"
+point = [0.0, 0.0, 0.0]
+axis = [0.0, 0.0, 1.0]
+radius = 4.5e-3
+material = "m"
+[[wall]]
+name = "punch"
+type = "plane"
+point = [0.0, 0.0, 8e-3]
+normal = [0.0, 0.0, -1.0]
+material = "m"
+[[stage]]
+name = "fall"
+duration = 0.02
+[[stage]]
+name = "press"
+duration = 0.02
+temperature = [293.0, 393.0]
+walls.punch = { pressure = [0.0, 2e5] }
+[output]
+history_every = 0.001
+track = [1, 14]
+track_every = 10
+)";
+
+class Resume : public ::testing::Test {
+protected:
+    void SetUp() override {
+        dir_ = fs::temp_directory_path() / ("sinterdem_resume_" + std::to_string(::getpid()) + "_" +
+                                            ::testing::UnitTest::GetInstance()->current_test_info()->name());
+        fs::remove_all(dir_);
+        fs::create_directories(dir_);
+        std::mt19937 rng(3);
+        std::uniform_real_distribution<double> jitter(-1e-4, 1e-4), size(0.9e-3, 1.05e-3);
+        std::ofstream p(dir_ / "p.csv");
+        p << "id,material,x,y,z,radius\n";
+        int id = 0;
+        for (int i = 0; i < 3; ++i)
+            for (int j = 0; j < 3; ++j)
+                for (int k = 0; k < 3; ++k)
+                    p << ++id << ",m," << (i - 1) * 2.2e-3 + jitter(rng) << "," << (j - 1) * 2.2e-3 + jitter(rng) << ","
+                      << 1.2e-3 + k * 2.2e-3 << "," << size(rng) << "\n";
+        write_case("case.toml", kCase);
+    }
+    void TearDown() override { fs::remove_all(dir_); }
+
+    void write_case(const std::string& name, const std::string& text) { std::ofstream(dir_ / name) << text; }
+
+    // `sinterdem run CASE --out OUT --quiet --threads 1 EXTRA`.
+    std::vector<std::string> run_args(const fs::path& out, const std::vector<std::string>& extra = {},
+                                      const std::string& case_name = "case.toml") const {
+        std::vector<std::string> a{"run", (dir_ / case_name).string(), "--out", out.string(), "--quiet", "--threads", "1"};
+        a.insert(a.end(), extra.begin(), extra.end());
+        return a;
+    }
+    cmd::Result run(const std::vector<std::string>& args) const {
+        std::string line;
+        for (const auto& a : args) line += "'" + a + "' ";
+        return cmd::sinterdem(line);
+    }
+    // The uninterrupted run every resumed one is compared with.
+    fs::path reference() {
+        const fs::path out = dir_ / "reference";
+        const cmd::Result r = run(run_args(out));
+        EXPECT_EQ(r.code, 0) << r.output;
+        return out;
+    }
+
+    static std::optional<sdem::Checkpoint> checkpoint_of(const fs::path& out) {
+        try {
+            return sdem::read_checkpoint(out / sdem::kCheckpointPath);
+        } catch (const sdem::InputError&) {
+            return std::nullopt;  // not written yet
+        }
+    }
+
+    // Starts a run into OUT, SIGKILLs it as soon as its checkpoint satisfies READY, resumes it.
+    // Returns false if the run ended before READY was seen (a machine too busy to catch it).
+    bool kill_and_resume(const fs::path& out, const std::function<bool(const sdem::Checkpoint&)>& ready,
+                         const std::vector<std::string>& extra = {}) {
+        fs::remove_all(out);
+        {
+            proc::Child child(run_args(out, extra), dir_ / "log.txt");
+            const bool seen = proc::wait_until(child, [&] {
+                const auto cp = checkpoint_of(out);
+                return cp && ready(*cp);
+            });
+            if (!seen) return false;
+            child.signal(SIGKILL);
+            EXPECT_EQ(child.wait(), 128 + SIGKILL);
+        }
+        // The checkpoint cadence is not part of the case's identity: resume with the default.
+        const cmd::Result r = run(run_args(out, {"--resume"}));
+        EXPECT_EQ(r.code, 0) << r.output;
+        return true;
+    }
+
+    // history.csv, track.csv, the snapshots and summary.json (but its wall-clock seconds) byte for
+    // byte; case.toml only differs by the --set options.
+    static void expect_same_results(const fs::path& a, const fs::path& b) {
+        for (const char* f : {"history.csv", "track.csv", "snapshots/fall/particles.csv",
+                              "snapshots/fall/necks.csv", "snapshots/press/particles.csv", "snapshots/press/necks.csv",
+                              "snapshots/press/particles.vtu"}) {
+            const std::string ta = cmd::read_text(a / f), tb = cmd::read_text(b / f);
+            EXPECT_FALSE(ta.empty()) << f;
+            EXPECT_TRUE(ta == tb) << f << " differs (" << ta.size() << " vs " << tb.size() << " bytes)";
+        }
+        auto summary = [](const fs::path& dir) {
+            nlohmann::json j = nlohmann::json::parse(cmd::read_text(dir / "summary.json"));
+            j.erase("wall_seconds");
+            return j.dump(1);
+        };
+        EXPECT_EQ(summary(a), summary(b));
+    }
+
+    fs::path dir_;
+};
+
+TEST_F(Resume, FromTheStageEndCheckpointGivesIdenticalResults) {
+    const fs::path ref = reference();
+    const fs::path out = dir_ / "killed";
+    // No timed checkpoints: the one at the end of "fall" is current while "press" runs.
+    bool done = false;
+    for (int attempt = 0; attempt < 3 && !done; ++attempt)
+        done = kill_and_resume(out, [](const sdem::Checkpoint& cp) { return cp.runner.stage == 0 && cp.runner.stage_finished; });
+    ASSERT_TRUE(done) << "the run always finished before its stage-end checkpoint was seen";
+    expect_same_results(ref, out);
+    EXPECT_EQ(nlohmann::json::parse(cmd::read_text(out / "summary.json"))["status"], "completed");
+}
+
+TEST_F(Resume, AfterSigkillInTheMiddleOfAStageGivesIdenticalResults) {
+    const fs::path ref = reference();
+    const fs::path out = dir_ / "killed";
+    // Timed checkpoints every 10 ms of wall time; kill after one inside the first stage.
+    bool done = false;
+    for (int attempt = 0; attempt < 3 && !done; ++attempt)
+        done = kill_and_resume(
+            out, [](const sdem::Checkpoint& cp) { return cp.steps > 0 && !cp.runner.stage_finished; },
+            {"--set", "output.checkpoint_every=0.01"});
+    ASSERT_TRUE(done) << "the run always finished before a timed checkpoint was seen";
+    expect_same_results(ref, out);
+}
+
+TEST_F(Resume, SigintAndSigtermWriteACheckpointAndTheOutputsAndExit130And143) {
+    const fs::path ref = reference();
+    for (const int sig : {SIGINT, SIGTERM}) {
+        const fs::path out = dir_ / (sig == SIGINT ? "sigint" : "sigterm");
+        {
+            proc::Child child(run_args(out), dir_ / "log.txt");
+            // The first checkpoint is written before the first step, once the handlers are in place.
+            ASSERT_TRUE(proc::wait_until(child, [&] { return checkpoint_of(out).has_value(); }));
+            child.signal(sig);
+            EXPECT_EQ(child.wait(), sig == SIGINT ? 130 : 143) << cmd::read_text(dir_ / "log.txt");
+        }
+        const auto cp = checkpoint_of(out);
+        ASSERT_TRUE(cp.has_value());
+        const nlohmann::json summary = nlohmann::json::parse(cmd::read_text(out / "summary.json"));
+        EXPECT_EQ(summary["status"], "interrupted");
+        EXPECT_EQ(summary["interrupted_by"], sig == SIGINT ? "SIGINT" : "SIGTERM");
+        EXPECT_EQ(summary["steps"], cp->steps);  // the outputs and the checkpoint are of one state
+        const auto history = cmd::read_csv(out / "history.csv");
+        ASSERT_FALSE(history.empty());
+        EXPECT_LE(std::stod(history.back().at("time")), cp->time);
+        const cmd::Result r = run(run_args(out, {"--resume"}));
+        ASSERT_EQ(r.code, 0) << r.output;
+        expect_same_results(ref, out);
+    }
+}
+
+TEST_F(Resume, RefusesDamagedForeignAndMissingCheckpoints) {
+    const fs::path ref = reference();
+    // A finished run resumes to itself.
+    EXPECT_EQ(run(run_args(ref, {"--resume"})).code, 0);
+
+    const fs::path bad = dir_ / "bad";
+    fs::copy(ref, bad, fs::copy_options::recursive);
+    const fs::path ck = bad / sdem::kCheckpointPath;
+    {
+        std::fstream f(ck, std::ios::in | std::ios::out | std::ios::binary);
+        f.seekp(static_cast<std::streamoff>(fs::file_size(ck) / 2));
+        f.put('\x5a');
+    }
+    cmd::Result r = run(run_args(bad, {"--resume"}));
+    EXPECT_EQ(r.code, 2);
+    EXPECT_NE(r.output.find("checkpoint.bin: it is corrupt"), std::string::npos) << r.output;
+
+    fs::resize_file(ck, 30);
+    r = run(run_args(bad, {"--resume"}));
+    EXPECT_EQ(r.code, 2);
+    EXPECT_NE(r.output.find("checkpoint.bin"), std::string::npos) << r.output;
+
+    // Another case: a changed value, or changed particles.
+    r = run(run_args(ref, {"--resume", "--set", "stage.press.duration=0.03"}));
+    EXPECT_EQ(r.code, 2);
+    EXPECT_NE(r.output.find("written for another case"), std::string::npos) << r.output;
+    // Threads and checkpoint cadence do not change the results, so they may differ.
+    EXPECT_EQ(run(run_args(ref, {"--resume", "--set", "output.checkpoint_every=5"})).code, 0);
+
+    // A log shorter than the checkpoint recorded cannot be continued.
+    const fs::path short_log = dir_ / "short";
+    fs::copy(ref, short_log, fs::copy_options::recursive);
+    fs::resize_file(short_log / "history.csv", 10);
+    r = run(run_args(short_log, {"--resume"}));
+    EXPECT_EQ(r.code, 2);
+    EXPECT_NE(r.output.find("history.csv"), std::string::npos) << r.output;
+
+    r = run(run_args(dir_ / "nothing", {"--resume"}));
+    EXPECT_EQ(r.code, 2);
+    EXPECT_NE(r.output.find("no checkpoint"), std::string::npos) << r.output;
+    EXPECT_FALSE(fs::exists(dir_ / "nothing"));
+    EXPECT_EQ(run(run_args(ref, {"--resume", "--force"})).code, 2);
+}
+
+TEST_F(Resume, BlowUpExitsOneNamingParticleAndTimeAndKeepsTheLastGoodCheckpoint) {
+    // A fixed step and a punch driven into the packing at 5 m/s: the contacts stiffen past the
+    // step's stability limit early in "press".
+    std::string text = kCase;
+    text.replace(text.find("time_step = \"auto\""), 18, "time_step = 2e-6");
+    text.replace(text.find("walls.punch = { pressure = [0.0, 2e5] }"), 39, "walls.punch = { velocity = [0.0, 0.0, -5.0] }");
+    write_case("blow.toml", text);
+    const fs::path out = dir_ / "blow";
+    const cmd::Result r = run(run_args(out, {}, "blow.toml"));
+    EXPECT_EQ(r.code, 1) << r.output;
+    EXPECT_NE(r.output.find("particle "), std::string::npos) << r.output;
+    EXPECT_NE(r.output.find(" at t = 0.02"), std::string::npos) << r.output;
+    EXPECT_NE(r.output.find("checkpoint of the last good state (t = 0.02 s"), std::string::npos) << r.output;
+    const auto cp = checkpoint_of(out);
+    ASSERT_TRUE(cp.has_value());
+    EXPECT_EQ(cp->runner.stage, 0u);  // the end of "fall", before anything went wrong
+    EXPECT_TRUE(cp->runner.stage_finished);
+    EXPECT_EQ(cp->time, 0.02);
+    const nlohmann::json summary = nlohmann::json::parse(cmd::read_text(out / "summary.json"));
+    EXPECT_EQ(summary["status"], "failed");
+    EXPECT_TRUE(summary["snapshots"].contains("fall"));
+    // The kept checkpoint is a valid one: resuming it replays the same failure.
+    const std::string first = r.output.substr(0, r.output.find("; the checkpoint"));
+    const cmd::Result again = run(run_args(out, {"--resume"}, "blow.toml"));
+    EXPECT_EQ(again.code, 1);
+    EXPECT_NE(again.output.find(first.substr(first.find("the simulation failed"))), std::string::npos) << again.output;
+}
+
+TEST_F(Resume, EveryFileOfARunIsInTheManifestAndNoTemporaryIsLeft) {
+    const fs::path ref = reference();
+    const nlohmann::json manifest = nlohmann::json::parse(cmd::read_text(ref / sdem::RunFolder::kManifestName));
+    std::vector<std::string> listed = manifest["files"];
+    for (const auto& e : fs::recursive_directory_iterator(ref)) {
+        if (!e.is_regular_file()) continue;
+        const std::string rel = fs::relative(e.path(), ref).generic_string();
+        EXPECT_EQ(rel.find(".tmp."), std::string::npos) << rel;
+        if (rel == sdem::RunFolder::kManifestName) continue;
+        EXPECT_NE(std::find(listed.begin(), listed.end(), rel), listed.end()) << rel << " is not in the manifest";
+    }
+    EXPECT_NE(std::find(listed.begin(), listed.end(), sdem::kCheckpointPath), listed.end());
+}
+
+}  // namespace
