@@ -3,6 +3,7 @@
 // or foreign files are refused by name; the non-finite guard names the particle and the time.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cstring>
 #include <string>
 
@@ -30,38 +31,40 @@ sdem::SinteringConfig nial_sintering() {
     return s;
 }
 
-// A 2 x 2 x 2 cluster of NiAl spheres, touching, on a floor, in a box periodic along x that is so
-// short that pairs touch both directly and through the periodic image; heated through the
-// sintering onset, so that frictional contacts, necks, wall contacts, thermal expansion and
-// automatic mass scaling are all part of the state.
+// A 3 x 2 x 2 cluster of NiAl spheres, touching, on a floor, in a box periodic along x, so that
+// the first and last of every row touch through the periodic image; heated above the sintering
+// onset, so that necks, wall contacts, thermal expansion and mass scaling are all part of the
+// state. A tiny neighbour skin makes the list rebuild often.
 sdem::Case cluster_case() {
-    sdem::Case c = rig::base_case(100.0);
-    c.stages[0].temperature_start = 1200.0;
+    sdem::Case c = rig::base_case(10.0);
+    c.stages[0].temperature_start = 1280.0;
     c.stages[0].temperature_end = 1700.0;
     c.materials.push_back(rig::material("NiAl", 5910.0, 183e9, 0.34));
     c.materials.back().thermal_expansion = 11.5e-6;
+    c.materials.back().reference_temperature = 1280.0;  // the radii given are those at the start
     c.materials.push_back(rig::rigid_material("steel"));
     auto ic = rig::restitution("NiAl", "NiAl", 0.5, 0.3);
     ic.sintering = nial_sintering();
     c.interactions.push_back(ic);
     c.interactions.push_back(rig::restitution("NiAl", "steel", 0.5, 0.2));
-    const double s = 1.96 * kR;  // spacing: 2 % overlap
+    const double s = 1.998 * kR;  // spacing: small overlaps
     c.domain.present = true;
     c.domain.min = {-0.5 * s, -1e-3, -1e-3};
-    c.domain.max = {1.5 * s, 1e-3, 1e-3};
+    c.domain.max = {2.5 * s, 1e-3, 1e-3};
     c.domain.periodic = {true, false, false};
     std::int64_t id = 10;
-    for (int i = 0; i < 2; ++i)
+    for (int i = 0; i < 3; ++i)
         for (int j = 0; j < 2; ++j)
             for (int k = 0; k < 2; ++k) {
-                const Vec3 x{i * s, j * s, 0.99 * kR + k * s};
-                const Vec3 v{1e-9 * (j - 0.5), 2e-9 * (i - 0.5), -1e-9 * k};
-                c.particles.records.push_back(rig::particle(id, "NiAl", x, kR * (1.0 + 0.01 * (i + 2 * j + 4 * k)), v));
+                const Vec3 x{i * s, j * s, 0.999 * kR + k * s};
+                const Vec3 v{1e-9 * (j - 0.5), 2e-9 * (i - 1.0), -1e-9 * k};
+                c.particles.records.push_back(rig::particle(id, "NiAl", x, kR * (1.0 + 0.001 * (i + 2 * j + 4 * k)), v));
                 id += 3;
             }
     c.walls.push_back(rig::plane("floor", "steel", {0, 0, 0}, {0, 0, 1}));
-    c.simulation.mass_scaling = std::nullopt;  // "auto"
-    c.simulation.time_step = 100.0 / 2e4;
+    c.simulation.mass_scaling = 1e12;  // a quasi-static process
+    c.simulation.time_step = 2e-4;     // a tenth of the contacts' stability limit
+    c.simulation.neighbor_skin = 1e-8;
     return c;
 }
 
@@ -120,29 +123,31 @@ TEST(Checkpoint, RestoredSimulationContinuesBitForBit) {
     rig::ThreadScope one(1);
     const sdem::Case c = cluster_case();
     Simulation a(c);
-    steps(a, 6000);  // past the onset (t = 14.6 s): necks form
+    steps(a, 60);  // above the onset from the start: the contacts sinter at once
     ASSERT_GT(a.neck_count(), 0);
+    // Necks through the periodic image and contacts with the floor are part of the state.
+    bool image_neck = false;
+    for (std::size_t k = 0; k < a.pairs().size(); ++k)
+        image_neck |= a.pair_contacts().state[k] != sdem::kFrictional && a.pairs().image[k] != sdem::kNoShift;
+    EXPECT_TRUE(image_neck);
+    EXPECT_GT(std::count(a.wall_contacts().touching.begin(), a.wall_contacts().touching.end(), 1), 0);
     sdem::RunnerState runner;
     runner.stage = 0;
-    runner.time_step = 5e-3;
+    runner.time_step = 1e-3;
     runner.outputs_json = "{}";
     const std::string bytes = sdem::encode_checkpoint(a, runner, sdem::case_fingerprint(c));
     const sdem::Checkpoint cp = sdem::decode_checkpoint(bytes, "memory");
     EXPECT_EQ(cp.time, a.time());
     EXPECT_EQ(cp.steps, a.steps());
-    EXPECT_EQ(cp.runner.time_step, 5e-3);
+    EXPECT_EQ(cp.runner.time_step, 1e-3);
 
     Simulation b(c);
     sdem::restore_simulation(b, cp, "memory");
     expect_same_state(a, b);
-    // Pairs through the periodic image are part of it.
-    bool image = false;
-    for (auto code : a.pairs().image) image |= code != sdem::kNoShift;
-    EXPECT_TRUE(image);
-
     const auto builds = a.neighbor_builds();
-    steps(a, 6000);
-    steps(b, 6000);
+    // Contacts break and the list is rebuilt many times on the way.
+    steps(a, 2500);
+    steps(b, 2500);
     EXPECT_GT(a.neighbor_builds(), builds) << "the continuation should rebuild the neighbour list";
     expect_same_state(a, b);
     // A checkpoint of the continued state is the same file.

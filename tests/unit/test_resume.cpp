@@ -19,6 +19,7 @@
 #include "sinterdem/core/error.hpp"
 #include "sinterdem/engine/checkpoint.hpp"
 #include "sinterdem/output/run_folder.hpp"
+#include "support/case_text.hpp"
 #include "support/command.hpp"
 #include "support/process.hpp"
 
@@ -195,30 +196,83 @@ TEST_F(Resume, AfterSigkillInTheMiddleOfAStageGivesIdenticalResults) {
     expect_same_results(ref, out);
 }
 
-TEST_F(Resume, SigintAndSigtermWriteACheckpointAndTheOutputsAndExit130And143) {
-    const fs::path ref = reference();
-    for (const int sig : {SIGINT, SIGTERM}) {
-        const fs::path out = dir_ / (sig == SIGINT ? "sigint" : "sigterm");
-        {
-            proc::Child child(run_args(out), dir_ / "log.txt");
-            // The first checkpoint is written before the first step, once the handlers are in place.
-            ASSERT_TRUE(proc::wait_until(child, [&] { return checkpoint_of(out).has_value(); }));
-            child.signal(sig);
-            EXPECT_EQ(child.wait(), sig == SIGINT ? 130 : 143) << cmd::read_text(dir_ / "log.txt");
-        }
-        const auto cp = checkpoint_of(out);
-        ASSERT_TRUE(cp.has_value());
-        const nlohmann::json summary = nlohmann::json::parse(cmd::read_text(out / "summary.json"));
-        EXPECT_EQ(summary["status"], "interrupted");
-        EXPECT_EQ(summary["interrupted_by"], sig == SIGINT ? "SIGINT" : "SIGTERM");
-        EXPECT_EQ(summary["steps"], cp->steps);  // the outputs and the checkpoint are of one state
-        const auto history = cmd::read_csv(out / "history.csv");
-        ASSERT_FALSE(history.empty());
-        EXPECT_LE(std::stod(history.back().at("time")), cp->time);
-        const cmd::Result r = run(run_args(out, {"--resume"}));
-        ASSERT_EQ(r.code, 0) << r.output;
-        expect_same_results(ref, out);
+// Starts a run into OUT, sends SIG once its first checkpoint is there, checks what an interrupted
+// run leaves (exit 130 / 143, checkpoint, summary of the same state), resumes it and compares with REF.
+void expect_interrupt_and_resume(int sig, const fs::path& ref, const fs::path& out, const std::vector<std::string>& args,
+                                 const fs::path& log, const std::vector<std::string>& snapshot_files) {
+    {
+        proc::Child child(args, log);
+        // The first checkpoint is written before the first step, once the handlers are in place.
+        ASSERT_TRUE(proc::wait_until(child, [&] { return fs::exists(out / sdem::kCheckpointPath); }));
+        child.signal(sig);
+        EXPECT_EQ(child.wait(), sig == SIGINT ? 130 : 143) << cmd::read_text(log);
     }
+    const sdem::Checkpoint cp = sdem::read_checkpoint(out / sdem::kCheckpointPath);
+    const nlohmann::json summary = nlohmann::json::parse(cmd::read_text(out / "summary.json"));
+    EXPECT_EQ(summary["status"], "interrupted");
+    EXPECT_EQ(summary["interrupted_by"], sig == SIGINT ? "SIGINT" : "SIGTERM");
+    EXPECT_EQ(summary["steps"], cp.steps);  // the outputs and the checkpoint are of one state
+    const auto history = cmd::read_csv(out / "history.csv");
+    ASSERT_FALSE(history.empty());
+    EXPECT_LE(std::stod(history.back().at("time")), cp.time);
+    std::vector<std::string> resume = args;
+    resume.push_back("--resume");
+    std::string line;
+    for (const auto& a : resume) line += "'" + a + "' ";
+    const cmd::Result r = cmd::sinterdem(line);
+    ASSERT_EQ(r.code, 0) << r.output;
+    for (const std::string& f : snapshot_files)
+        EXPECT_TRUE(cmd::read_text(ref / f) == cmd::read_text(out / f)) << f << " differs";
+}
+
+TEST_F(Resume, SigintWritesACheckpointAndTheOutputsAndExits130) {
+    const fs::path ref = reference(), out = dir_ / "sigint";
+    expect_interrupt_and_resume(SIGINT, ref, out, run_args(out), dir_ / "log.txt", {});
+    expect_same_results(ref, out);
+}
+
+TEST_F(Resume, SigtermWritesACheckpointAndTheOutputsAndExits143) {
+    const fs::path ref = reference(), out = dir_ / "sigterm";
+    expect_interrupt_and_resume(SIGTERM, ref, out, run_args(out), dir_ / "log.txt", {});
+    expect_same_results(ref, out);
+}
+
+TEST_F(Resume, GeneratedSpecimenRunResumesWithoutGeneratingAgain) {
+    // 150 NiAl grains generated in a die, pressed and held.
+    write_case("gen.toml", "[simulation]\ntime_step = \"auto\"\nmass_scaling = 1e6\n\n" + casetext::niAl() +
+                               casetext::rigid_steel() + casetext::interaction("NiAl", "NiAl") +
+                               casetext::interaction("NiAl", "steel", "0.1") + R"([particles.generate]
+container = "die"
+count = 150
+relative_density = 0.55
+[[particles.generate.phase]]
+material = "NiAl"
+size = { distribution = "lognormal", median_diameter = 10e-6, sigma_ln = 0.2, min_diameter = 7e-6, max_diameter = 14e-6 }
+
+)" + casetext::floor_plane() + casetext::plane("punch", "[0.0, 0.0, 1.0]", "[0.0, 0.0, -1.0]") +
+                               casetext::cylinder("die", "[0.0, 0.0, 0.0]", "[0.0, 0.0, 1.0]", "2.2e-5") + R"([[stage]]
+name = "press"
+duration = 2e-5
+walls.punch = { pressure = [0.0, 5e6] }
+[[stage]]
+name = "hold"
+duration = 1e-5
+walls.punch = { pressure = 5e6 }
+)");
+    const fs::path ref = dir_ / "gen_reference", out = dir_ / "gen";
+    const cmd::Result r = run(run_args(ref, {}, "gen.toml"));
+    ASSERT_EQ(r.code, 0) << r.output;
+    expect_interrupt_and_resume(SIGINT, ref, out, run_args(out, {}, "gen.toml"), dir_ / "log.txt",
+                                {"history.csv", "specimen.csv", "snapshots/press/particles.csv",
+                                 "snapshots/hold/particles.csv", "snapshots/hold/necks.csv"});
+    auto summary = [](const fs::path& dir) {
+        nlohmann::json j = nlohmann::json::parse(cmd::read_text(dir / "summary.json"));
+        j.erase("wall_seconds");
+        for (const char* timing : {"seconds", "insertion_seconds"}) j["specimen"]["generation"].erase(timing);
+        return j;
+    };
+    EXPECT_TRUE(summary(out).contains("specimen"));
+    EXPECT_EQ(summary(ref).dump(1), summary(out).dump(1));
 }
 
 TEST_F(Resume, RefusesDamagedForeignAndMissingCheckpoints) {
