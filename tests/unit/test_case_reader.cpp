@@ -437,6 +437,30 @@ TEST_F(CaseReader, MissingCaseFileNamesIt) {
 TEST_F(CaseReader, TomlSyntaxErrorNamesLine) {
     const std::string text = replace(kCase, "poisson_ratio = 0.34", "poisson_ratio = = 0.34");
     expect_error(text, "poisson_ratio = = 0.34", "", "TOML syntax error");
+    // Headers that break a precondition of toml++ 3.3.0's key parser (upstream issue #294) are
+    // plain syntax errors here.
+    for (const char* header : {"[&", "[[&material]]", "[[[1]]]", "[[=", "[.]"}) {
+        const std::string bad = replace(kCase, "[[material]]", std::string(header) + "\n[[material]]");
+        expect_error(bad, header, "", "TOML syntax error");
+    }
+    // Non-ASCII characters: fine in strings and comments; elsewhere an error before toml++ 3.3.0
+    // sees them (its whitespace test has undefined behaviour for most of them, issues #190, #295).
+    const Case unicode =
+        parse(replace(replace(kCase, "[[material]]", "# 40–60 µm powder\n[[material]]"), "[[interaction]]",
+                      casetext::material("Al₂O₃ ≥ \\u00B5", "3970.0", "404e9", "0.232") + "[[interaction]]"));
+    EXPECT_EQ(unicode.materials[2].name, "Al₂O₃ ≥ \u00B5");
+    expect_error(replace(kCase, "seed = 1", "seed = 1é"), "seed = 1", "",
+                 "TOML syntax error: the character U+00E9 is only allowed inside strings and comments");
+    expect_error(replace(kCase, "seed = 1", "seed = 1\nϡ = 2"), "ϡ = 2", "", "the character U+03E1");
+    expect_error(replace(kCase, "seed = 1", "seed = 1\nx = \"\"\"\\\n§\"\"\""), "§", "",
+                 "the character U+00A7 directly after a line-ending backslash in a multi-line string");
+    expect_error(replace(kCase, "seed = 1", "seed = 1\nx = \"a\\é\""), "x = \"a", "",
+                 "expected an escape sequence such as \\n or \\u00E9 after the backslash, got the character U+00E9");
+    EXPECT_NO_THROW(parse("\xEF\xBB\xBF" + kCase));  // a byte-order mark
+    // Quotes of the other kind inside strings and comments, and closing quotes that belong to the
+    // content, do not confuse the scan: the error after them is still found.
+    const std::string strings = "seed = 1\n# '''\"\"\"\nx_ = '''a\\\n''''\ny_ = \"\"\"\\\n  b\"\"\"\"\"\nz_ = \"'\" # '\n";
+    expect_error(replace(kCase, "seed = 1", strings + "é = 1"), "é = 1", "", "the character U+00E9");
     const std::string dup = replace(kCase, "threads = 0", "threads = 0\nthreads = 1");
     try {
         parse(dup);

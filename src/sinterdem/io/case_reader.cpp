@@ -114,6 +114,87 @@ Vec3 normalised(const Vec3& v) {
     return (1.0 / norm(u)) * u;
 }
 
+// The first code point that toml++ 3.3.0 (Debian 12) cannot be given safely: its whitespace
+// test reaches __builtin_unreachable for most non-ASCII code points (upstream issues #190 and
+// #295), which is undefined behaviour, and it runs that test outside strings and comments, on the
+// character after a backslash in a string, and on the first one after a line-ending backslash in
+// a multi-line string. Valid TOML has non-ASCII characters only inside strings and comments, so
+// only the last case (legal but rare) loses anything. Returns {line, message}; line 0: none.
+std::pair<int, std::string> unsafe_code_point(std::string_view text) {
+    enum class State { Normal, Comment, Basic, MultiBasic, Literal, MultiLiteral } state = State::Normal;
+    int line = 1;
+    auto code_point = [&](std::size_t i) {
+        // Decoded leniently: only for the message.
+        const auto b = [&](std::size_t k) { return k < text.size() ? static_cast<unsigned char>(text[k]) : 0u; };
+        unsigned c = b(i);
+        int extra = c >= 0xF0 ? 3 : c >= 0xE0 ? 2 : c >= 0xC0 ? 1 : 0;
+        c &= extra == 3 ? 0x07u : extra == 2 ? 0x0Fu : extra == 1 ? 0x1Fu : 0xFFu;
+        for (int k = 1; k <= extra; ++k) c = (c << 6) | (b(i + static_cast<std::size_t>(k)) & 0x3Fu);
+        return fmt::format("U+{:04X}", c);
+    };
+    auto starts = [&](std::size_t i, std::string_view s) { return text.substr(i, s.size()) == s; };
+    auto non_ascii = [&](std::size_t i) { return i < text.size() && static_cast<unsigned char>(text[i]) >= 0x80; };
+    for (std::size_t i = starts(0, "\xEF\xBB\xBF") ? 3 : 0; i < text.size(); ++i) {  // a byte-order mark is fine
+        const char ch = text[i];
+        switch (state) {
+            case State::Normal:
+                if (ch == '#') state = State::Comment;
+                else if (starts(i, "\"\"\"")) { state = State::MultiBasic; i += 2; }
+                else if (ch == '"') state = State::Basic;
+                else if (starts(i, "'''")) { state = State::MultiLiteral; i += 2; }
+                else if (ch == '\'') state = State::Literal;
+                else if (non_ascii(i))
+                    return {line, fmt::format("the character {} is only allowed inside strings and comments",
+                                              code_point(i))};
+                break;
+            case State::Comment:
+                if (ch == '\n') state = State::Normal;
+                break;
+            case State::Basic:
+            case State::MultiBasic:
+                if (ch == '\\') {
+                    if (non_ascii(i + 1))
+                        return {line, fmt::format("expected an escape sequence such as \\n or \\u00E9 after the "
+                                                  "backslash, got the character {}",
+                                                  code_point(i + 1))};
+                    if (state == State::MultiBasic && i + 1 < text.size() &&
+                        std::string_view(" \t\r\n").find(text[i + 1]) != std::string_view::npos) {
+                        std::size_t k = i + 1;  // a line-ending backslash: whitespace and newlines are skipped
+                        for (; k < text.size() && std::string_view(" \t\r\n").find(text[k]) != std::string_view::npos; ++k)
+                            line += text[k] == '\n';
+                        if (non_ascii(k))
+                            return {line, fmt::format("the character {} directly after a line-ending backslash in a "
+                                                      "multi-line string is not supported; write it as an escape "
+                                                      "(\\u...) or on the line of the backslash",
+                                                      code_point(k))};
+                        i = k - 1;
+                    } else if (i + 1 < text.size() && text[i + 1] != '\n') {
+                        ++i;  // the escaped character
+                    }
+                } else if (state == State::Basic && (ch == '"' || ch == '\n')) {
+                    state = State::Normal;
+                } else if (state == State::MultiBasic && starts(i, "\"\"\"")) {
+                    i += 2;
+                    while (i + 1 < text.size() && text[i + 1] == '"') ++i;  // up to two quotes end the content
+                    state = State::Normal;
+                }
+                break;
+            case State::Literal:
+                if (ch == '\'' || ch == '\n') state = State::Normal;
+                break;
+            case State::MultiLiteral:
+                if (starts(i, "'''")) {
+                    i += 2;
+                    while (i + 1 < text.size() && text[i + 1] == '\'') ++i;
+                    state = State::Normal;
+                }
+                break;
+        }
+        if (ch == '\n') ++line;
+    }
+    return {0, {}};
+}
+
 // Command-line overrides (--set KEY=VALUE), applied to the TOML tree before validation.
 // Each value is parsed as its own small document whose source name starts with this prefix, so
 // the parser can tell overridden nodes from the file's.
@@ -193,6 +274,8 @@ toml::table parse_override_value(const std::string& text, const std::string& sho
     if (text.empty()) throw InputError(fmt::format("{}: the value is empty; expected {}", shown, kExpected));
     if (text.find_first_of("\r\n") != std::string::npos)
         throw InputError(fmt::format("{}: the value spans several lines; expected {} on one line", shown, kExpected));
+    if (auto [line, problem] = unsafe_code_point(text); line > 0)
+        throw InputError(fmt::format("{}: the value is not valid TOML ({}); expected {}", shown, problem, kExpected));
     const std::string source = std::string(kOverrideSource) + shown;
     toml::table doc;
     try {
@@ -1087,6 +1170,8 @@ Case parse_case(std::string_view toml_text, const std::string& path, const std::
 
 Case parse_case(std::string_view toml_text, const std::string& path, const std::string& directory,
                 const std::vector<std::string>& overrides, std::string_view option) {
+    if (auto [line, problem] = unsafe_code_point(toml_text); line > 0)
+        throw InputError(input_error_message(path, line, "", "TOML syntax error: " + problem));
     toml::table root;
     try {
         root = toml::parse(toml_text, std::string_view(path));
