@@ -651,22 +651,22 @@ void Simulation::advance(double dt) {
     update_temperature();
     if (needs_rebuild()) rebuild();
     compute_forces();
-    // The guard against non-finite values rides on the last pass over the particles: x - x is 0
-    // for a finite x and NaN for inf or NaN, so one sum per particle and an OR over particles
-    // (order-independent) tell whether anything went wrong. A non-finite force or torque makes the
-    // velocity non-finite, so x, v and w cover the whole state.
-    int bad = 0;
-#pragma omp parallel for schedule(static) reduction(| : bad) if (n >= kParallelMin)
+    // The guard against non-finite values rides on the last pass over the particles: a finite
+    // velocity times 0 is 0, inf or NaN times 0 is NaN, so the sum below is exactly 0, in any order
+    // and for any number of threads, unless a velocity is not finite (or so large that the sum of
+    // its components overflows). A non-finite force or torque makes the velocity non-finite, and
+    // positions change only by dt v, so v and w cover the whole state. It costs about 6
+    // instructions per particle and step, under 1 % of a step (docs/reliability.md).
+    double z = 0.0;
+#pragma omp parallel for schedule(static) reduction(+ : z) if (n >= kParallelMin)
     for (std::size_t i = 0; i < n; ++i) {
         const Vec3 vi = p_.v[i] + (h * p_.inv_mass[i]) * p_.f[i];
         const Vec3 wi = p_.w[i] + (h * p_.inv_inertia[i]) * p_.t[i];
         p_.v[i] = vi;
         p_.w[i] = wi;
-        const Vec3& xi = p_.x[i];
-        const double z = (xi.x - xi.x) + (xi.y - xi.y) + (xi.z - xi.z) + (vi.x - vi.x) + (vi.y - vi.y) +
-                         (vi.z - vi.z) + (wi.x - wi.x) + (wi.y - wi.y) + (wi.z - wi.z);
-        bad |= static_cast<int>(z != 0.0);
+        z += (((vi.x + vi.y) + (vi.z + wi.x)) + (wi.y + wi.z)) * 0.0;
     }
+    const bool bad = z != 0.0;
     update_servos(dt);
     ++steps_;
     if (bad) fail_non_finite();
@@ -681,7 +681,17 @@ void Simulation::fail_non_finite() const {
         if (!(finite(p_.x[i]) && finite(p_.v[i]) && finite(p_.w[i]) && finite(p_.f[i]) && finite(p_.t[i])) &&
             (bad == n || p_.id[i] < p_.id[bad]))
             bad = i;
-    if (bad == n) throw RuntimeFailure(fmt::format("a non-finite value appeared at t = {} s (step {})", time_, steps_));
+    if (bad == n) {
+        // Everything is finite, but a velocity is so large that the check overflowed.
+        std::size_t fastest = 0;
+        for (std::size_t i = 1; i < n; ++i)
+            if (norm2(p_.v[i]) + norm2(p_.w[i]) > norm2(p_.v[fastest]) + norm2(p_.w[fastest])) fastest = i;
+        throw RuntimeFailure(fmt::format(
+            "particle {} has a velocity of {:.3g} m/s and an angular velocity of {:.3g} rad/s at t = {} s (step {}): "
+            "the time step is too large for the contact stiffness, or the input is unstable",
+            n > 0 ? p_.id[fastest] : -1, n > 0 ? norm(p_.v[fastest]) : 0.0, n > 0 ? norm(p_.w[fastest]) : 0.0, time_,
+            steps_));
+    }
     const std::size_t i = bad;
     const char* what = !finite(p_.x[i])   ? "position"
                        : !finite(p_.f[i]) ? "force"
