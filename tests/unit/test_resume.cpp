@@ -238,19 +238,19 @@ TEST_F(Resume, SigtermWritesACheckpointAndTheOutputsAndExits143) {
 }
 
 TEST_F(Resume, GeneratedSpecimenRunResumesWithoutGeneratingAgain) {
-    // 150 NiAl grains generated in a die, pressed and held.
+    // 80 NiAl grains generated in a die, pressed and held.
     write_case("gen.toml", "[simulation]\ntime_step = \"auto\"\nmass_scaling = 1e6\n\n" + casetext::niAl() +
                                casetext::rigid_steel() + casetext::interaction("NiAl", "NiAl") +
                                casetext::interaction("NiAl", "steel", "0.1") + R"([particles.generate]
 container = "die"
-count = 150
+count = 80
 relative_density = 0.55
 [[particles.generate.phase]]
 material = "NiAl"
 size = { distribution = "lognormal", median_diameter = 10e-6, sigma_ln = 0.2, min_diameter = 7e-6, max_diameter = 14e-6 }
 
 )" + casetext::floor_plane() + casetext::plane("punch", "[0.0, 0.0, 1.0]", "[0.0, 0.0, -1.0]") +
-                               casetext::cylinder("die", "[0.0, 0.0, 0.0]", "[0.0, 0.0, 1.0]", "2.2e-5") + R"([[stage]]
+                               casetext::cylinder("die", "[0.0, 0.0, 0.0]", "[0.0, 0.0, 1.0]", "1.8e-5") + R"([[stage]]
 name = "press"
 duration = 2e-5
 walls.punch = { pressure = [0.0, 5e6] }
