@@ -5,6 +5,8 @@
 
 #include <cmath>
 #include <optional>
+#include <utility>
+#include <vector>
 
 #include "sinterdem/contact/sintering.hpp"
 #include "sinterdem/core/constants.hpp"
@@ -82,11 +84,14 @@ void run(Simulation& sim, double until, F&& f) {
 // Inertia-free neck growth of two equal spheres, paper Eq. 4–7 with a^2 = 4 R* u and the Maxwell
 // spring carrying the sintering force: da/dt = 8 r D_eff F_sint(a) / (pi a^5) (design C.3). Time to
 // grow from a1 to a2, by Simpson's rule on 2000 intervals.
-double closed_form_time(double a1, double a2, double dihedral = 147.0) {
+// With an external compressive force F on the pair the spring carries F_sint + F (paper Eq. 3:
+// F_M = F_sint + F in equilibrium), so the same integral holds with F_sint + F.
+double closed_form_time(double a1, double a2, double dihedral = 147.0, double external_force = 0.0) {
     const sdem::SinteringConfig s = nial_sintering(dihedral);
     const double d = sdem::effective_diffusion(s, kT);
     auto rate_inv = [&](double a) {
-        return sdem::kPi * std::pow(a, 5) / (8.0 * kR * d * sdem::sintering_force(s, 0.5 * kR, a));
+        return sdem::kPi * std::pow(a, 5) /
+               (8.0 * kR * d * (sdem::sintering_force(s, 0.5 * kR, a) + external_force));
     };
     const int n = 2000;
     const double h = (a2 - a1) / n;
@@ -125,6 +130,199 @@ TEST(Sintering, FreeSinteringOfTwoSpheresFollowsTheInertiaFreeLaw) {
     const double t1 = closed_form_time(1e-4 * kR, 0.2 * kR), t2 = closed_form_time(1e-4 * kR, 0.3 * kR);
     const double exponent = std::log(0.3 / 0.2) / std::log(t2 / t1);
     EXPECT_NEAR(exponent, 1.0 / 6.0, 0.01);
+}
+
+// Neck radius the inertia-free law gives `elapsed` seconds after a1 (bisection on t(a)).
+double closed_form_radius(double a1, double elapsed, double external_force = 0.0) {
+    double lo = a1, hi = 0.5 * kR;
+    for (int it = 0; it < 60; ++it) {
+        const double mid = 0.5 * (lo + hi);
+        (closed_form_time(a1, mid, 147.0, external_force) < elapsed ? lo : hi) = mid;
+    }
+    return lo;
+}
+
+TEST(Sintering, PressureAssistedPairFollowsTheInertiaFreeLaw) {
+    // Two NiAl spheres stacked on the floor under a pressure-controlled punch that pushes with
+    // F = 5 F_sint(0.15 r): the neck grows as the law with F_sint + F, so the punch servo must
+    // follow the creep without a lagging force. Compared from a = 0.15 r on, against the law.
+    const double a0 = 0.1 * kR, duration = 150.0;
+    const double u0 = a0 * a0 / (2.0 * kR);
+    const double force = 5.0 * sdem::sintering_force(nial_sintering(), 0.5 * kR, 0.15 * kR);
+    sdem::Case c = rig::base_case(duration);
+    c.stages[0].temperature_start = c.stages[0].temperature_end = kT;
+    c.materials.push_back(rig::material("NiAl", 5910.0, 183e9, 0.34));
+    c.materials.push_back(rig::rigid_material("steel"));
+    auto ic = rig::restitution("NiAl", "NiAl", 0.5, 0.3);
+    ic.sintering = nial_sintering();
+    c.interactions.push_back(ic);
+    c.interactions.push_back(rig::restitution("NiAl", "steel", 0.5, 0.0));
+    c.particles.records.push_back(rig::particle(1, "NiAl", {0, 0, kR}, kR));
+    c.particles.records.push_back(rig::particle(2, "NiAl", {0, 0, 3.0 * kR - u0}, kR));
+    const double area = 1e-10;  // m^2: the pressure is F / area
+    c.walls.push_back(rig::plane("floor", "steel", {0, 0, 0}, {0, 0, 1}));
+    c.walls.push_back(rig::plane("punch", "steel", {0, 0, 4.0 * kR - u0}, {0, 0, -1}));
+    c.walls.back().area = area;
+    sdem::WallControl press;
+    press.mode = sdem::WallControl::Mode::Pressure;
+    press.pressure_start = press.pressure_end = force / area;
+    c.stages[0].walls["punch"] = press;
+    c.simulation.mass_scaling = std::nullopt;
+    c.simulation.time_step = duration / 3e4;
+    Simulation sim(c);
+    double t0 = -1.0, worst_force = 0.0;
+    std::vector<std::pair<double, double>> samples;  // (time since 0.15 r, a)
+    run(sim, duration, [&](const Simulation& s) {
+        const double a = neck_radius(s);
+        if (t0 < 0 && a >= 0.15 * kR) t0 = s.time();
+        if (t0 < 0) return;
+        if (s.time() - t0 > 20.0)  // the servo has taken up the creep rate
+            worst_force = std::max(worst_force, std::abs(s.walls()[1].normal_force / force - 1.0));
+        if (samples.empty() || s.time() - t0 >= static_cast<double>(samples.size()) * 20.0) samples.emplace_back(s.time() - t0, a);
+    });
+    ASSERT_GT(t0, 0.0) << "the neck never reached 0.15 r";
+    ASSERT_GE(samples.size(), 4u);
+    // Without the load the neck would be much smaller: the test sees the pressure.
+    EXPECT_GT(closed_form_radius(0.15 * kR, samples.back().first, force) / closed_form_radius(0.15 * kR, samples.back().first),
+              1.05);
+    for (const auto& [t, a] : samples) {
+        const double law = closed_form_radius(0.15 * kR, t, force);
+        std::printf("t = %6.1f s: a = %.5f r, law %.5f r\n", t, a / kR, law / kR);
+        EXPECT_NEAR(a / law, 1.0, 0.01);
+    }
+    EXPECT_LT(worst_force, 0.01) << "the punch force strayed from its target while the pair crept";
+}
+
+// An FCC cluster of 13 equal spheres (a centre of `centre_material` and its 12 NiAl neighbours),
+// sintered briefly at 1400 °C, cooled to 1000 K (below every onset: the necks become bonds) and
+// reheated to 1200 K, still below the onsets. With 36 bonds on 13 bodies (33 degrees of freedom)
+// the cluster is statically indeterminate: if the bond lengths do not all scale alike, the bonds
+// must take up the difference. Returns the largest change of a bond force during the reheating.
+double cluster_bond_force_change_on_reheating(const char* centre_material) {
+    sdem::Case c = rig::base_case(20.0);
+    c.stages.clear();
+    c.stages.push_back(rig::stage("sinter", 20.0, kT));
+    c.stages.push_back(rig::stage("cool", 40.0, kT));
+    c.stages.back().temperature_end = 1000.0;
+    c.stages.push_back(rig::stage("rest", 20.0, 1000.0));
+    c.stages.push_back(rig::stage("reheat", 40.0, 1000.0));
+    c.stages.back().temperature_end = 1200.0;
+    c.stages.push_back(rig::stage("rest again", 20.0, 1200.0));
+    c.materials.push_back(rig::material("NiAl", 5910.0, 183e9, 0.34));
+    c.materials.back().thermal_expansion = 11.5e-6;
+    c.materials.push_back(rig::material("Al2O3", 3970.0, 404e9, 0.232));
+    c.materials.back().thermal_expansion = 7.4e-6;
+    auto like = rig::damping_ratio("NiAl", "NiAl", 0.3, 0.3);
+    like.sintering = nial_sintering();
+    auto mixed = rig::damping_ratio("NiAl", "Al2O3", 0.3, 0.3);
+    mixed.sintering = nial_sintering();
+    mixed.sintering->onset_temperature = 1373.0;
+    mixed.sintering->driving_force = false;
+    c.interactions.push_back(like);
+    c.interactions.push_back(mixed);
+    c.interactions.push_back(rig::damping_ratio("Al2O3", "Al2O3", 0.3, 0.3));
+    const double d = 2.0 * kR * (1.0 - 0.0025);  // a = 0.1 r at activation
+    const double h = d / std::sqrt(2.0);
+    c.particles.records.push_back(rig::particle(0, centre_material, {0, 0, 0}, kR));
+    int id = 1;
+    for (int a = -1; a <= 1; a += 2)
+        for (int b = -1; b <= 1; b += 2) {
+            c.particles.records.push_back(rig::particle(id++, "NiAl", {a * h, b * h, 0}, kR));
+            c.particles.records.push_back(rig::particle(id++, "NiAl", {a * h, 0, b * h}, kR));
+            c.particles.records.push_back(rig::particle(id++, "NiAl", {0, a * h, b * h}, kR));
+        }
+    c.simulation.mass_scaling = std::nullopt;
+    c.simulation.time_step = 140.0 / 5e4;
+    Simulation sim(c);
+    rig::ThreadScope one(1);
+    const double dt = *c.simulation.time_step;
+    double t_end = 0.0;
+    std::vector<double> before;
+    for (std::size_t k = 0; k < c.stages.size(); ++k) {
+        sim.begin_stage(k, t_end);
+        t_end += c.stages[k].duration;
+        // As the runner does: "auto" mass scaling follows the stiffening bonds.
+        for (std::uint64_t step = 0; sim.time() < t_end - 1e-9; ++step) {
+            if (step % 100 == 0) sim.adapt_mass_scaling();
+            sim.advance(std::min(dt, t_end - sim.time()));
+        }
+        if (c.stages[k].name == "rest") before = sim.pair_contacts().normal_elastic;
+    }
+    const auto& pc = sim.pair_contacts();
+    EXPECT_EQ(sim.neighbor_builds(), 1u) << "the pair list was rebuilt: bond forces cannot be compared by index";
+    int bonds = 0;
+    double change = 0.0;
+    for (std::size_t k = 0; k < sim.pairs().size(); ++k) {
+        if (!pc.touching[k]) continue;
+        bonds += pc.state[k] == sdem::kBond;
+        change = std::max(change, std::abs(pc.normal_elastic[k] - before.at(k)));
+    }
+    EXPECT_EQ(bonds, 36) << "every contact of the cluster must have become a bond";
+    return change;
+}
+
+TEST(Sintering, HeatedSinglePhaseBondedClusterStaysStressFree) {
+    // The NiAl cluster scales uniformly with T: reheating adds no bond force (beyond the tiny
+    // rescaling of what the bonds already carry). With an Al2O3 centre the mismatch (11.5e-6 vs
+    // 7.4e-6 1/K over 200 K) must load the bonds: the test can fail.
+    const double single = cluster_bond_force_change_on_reheating("NiAl");
+    const double mixed = cluster_bond_force_change_on_reheating("Al2O3");
+    // Scale: a Hertz bond of R* = r/2 compressed by half the mismatch 4.1e-6 x 200 K of r.
+    const double e_star = 1.0 / ((1 - 0.34 * 0.34) / 183e9 + (1 - 0.232 * 0.232) / 404e9);
+    const double du = 0.5 * 4.1e-6 * 200.0 * kR;
+    const double scale = 4.0 / 3.0 * e_star * std::sqrt(0.5 * kR) * std::pow(du, 1.5);
+    std::printf("largest bond-force change on reheating: NiAl cluster %.3g N, Al2O3 centre %.3g N (scale %.3g N)\n",
+                single, mixed, scale);
+    EXPECT_LT(single, 1e-3 * scale);
+    EXPECT_GT(mixed, 0.1 * scale);
+}
+
+TEST(Sintering, FreeBondedNiAlAl2O3PairFollowsBothExpansionsWithoutForce) {
+    // A bonded NiAl-Al2O3 pair (u_v frozen relative to r_i + r_j) cooled by 400 K and heated back:
+    // a free pair is statically determinate, so the bond carries no force and the centre distance
+    // is (r_NiAl(T) + r_Al2O3(T)) (1 - u_v / (r_i + r_j)) at every temperature.
+    sdem::Case c = rig::base_case(20.0);
+    c.stages.clear();
+    c.stages.push_back(rig::stage("sinter", 20.0, kT));
+    c.stages.push_back(rig::stage("cool", 60.0, kT));
+    c.stages.back().temperature_end = 1273.0;
+    c.stages.push_back(rig::stage("settle", 20.0, 1273.0));
+    c.materials.push_back(rig::material("NiAl", 5910.0, 183e9, 0.34));
+    c.materials.back().thermal_expansion = 11.5e-6;
+    c.materials.push_back(rig::material("Al2O3", 3970.0, 404e9, 0.232));
+    c.materials.back().thermal_expansion = 7.4e-6;
+    c.interactions.push_back(rig::damping_ratio("NiAl", "NiAl", 0.7));
+    auto mixed = rig::damping_ratio("NiAl", "Al2O3", 0.7, 0.3);
+    mixed.sintering = nial_sintering();
+    mixed.sintering->onset_temperature = 1373.0;
+    mixed.sintering->driving_force = false;
+    c.interactions.push_back(mixed);
+    c.interactions.push_back(rig::damping_ratio("Al2O3", "Al2O3", 0.7));
+    const double r2 = 0.5 * kR;
+    c.particles.records.push_back(rig::particle(1, "NiAl", {0, 0, 0}, kR));
+    c.particles.records.push_back(rig::particle(2, "Al2O3", {(kR + r2) * (1.0 - 0.01), 0, 0}, r2));
+    c.simulation.mass_scaling = std::nullopt;
+    c.simulation.time_step = 100.0 / 4e4;
+    Simulation sim(c);
+    rig::ThreadScope one(1);
+    const double dt = *c.simulation.time_step;
+    double t_end = 0.0, uv_rel = -1.0;
+    for (std::size_t k = 0; k < c.stages.size(); ++k) {
+        sim.begin_stage(k, t_end);
+        t_end += c.stages[k].duration;
+        while (sim.time() < t_end - 1e-9) {
+            sim.advance(std::min(dt, t_end - sim.time()));
+            if (uv_rel < 0 && sim.pair_contacts().state[0] == sdem::kBond) uv_rel = sim.pair_contacts().viscous_overlap[0];
+        }
+    }
+    ASSERT_GT(uv_rel, 0.0) << "the neck never became a bond";
+    const auto a = rig::state_of(sim, 1), b = rig::state_of(sim, 2);
+    const double r_sum = a.radius + b.radius;
+    EXPECT_NEAR(a.radius, kR * (1.0 + 11.5e-6 * (1273.0 - 293.0)), 1e-15);
+    EXPECT_NEAR(b.radius, r2 * (1.0 + 7.4e-6 * (1273.0 - 293.0)), 1e-15);
+    EXPECT_NEAR(sdem::norm(b.x - a.x) / (r_sum * (1.0 - uv_rel)), 1.0, 1e-9);
+    const double hertz_scale = 1e-3 * sdem::sintering_force(nial_sintering(), kR / 3.0, 0.1 * kR);
+    EXPECT_LT(std::abs(sim.pair_contacts().normal_elastic[0]), hertz_scale);
 }
 
 TEST(Sintering, NeckStopsAtTheEquilibriumRadius) {

@@ -98,4 +98,57 @@ TEST(MovingDie, RadialPressureServoReachesTheTarget) {
     EXPECT_LT(w.radius, 3.0 * kR);  // it closed the gap and pressed the ring in
 }
 
+// ramp_time: the target pressure ramps over the first ramp_time seconds, then holds its end value.
+TEST(MovingDie, PressureRampOverPartOfTheStageThenHold) {
+    rig::ThreadScope one(1);
+    sdem::Case c = lone_particle_in_die(30.0 * kR);  // the servo closes in, but never reaches it
+    c.stages[0] = rig::stage("press", 10.0);
+    sdem::WallControl pressure;
+    pressure.mode = sdem::WallControl::Mode::Pressure;
+    pressure.pressure_start = 0.0;
+    pressure.pressure_end = 30e6;
+    pressure.ramp_time = 4.0;
+    c.stages[0].walls["die"] = pressure;
+    sdem::Simulation sim(c);
+    rig::run_for(sim, 2.0, 1e-3);
+    EXPECT_NEAR(sim.wall_pressure_target(die(sim)), 30e6 * sim.time() / 4.0, 1e-6);
+    rig::run_for(sim, 4.0, 1e-3);
+    EXPECT_GT(sim.time(), 4.0);
+    EXPECT_EQ(sim.wall_pressure_target(die(sim)), 30e6);
+}
+
+// The diagnostic of inertia in a creeping packing: velocities that are an affine field (a mean
+// velocity plus a velocity gradient times the position) carry no fluctuating kinetic energy; a
+// velocity that is not affine does, exactly its own kinetic energy about the affine fit.
+TEST(Diagnostics, AffineFlowHasNoFluctuatingKineticEnergy) {
+    rig::ThreadScope one(1);
+    sdem::Case c = rig::base_case();
+    c.materials.push_back(rig::material("NiAl", 5910.0, 183e9, 0.34));
+    c.interactions.push_back(rig::damping_ratio("NiAl", "NiAl", 0.3));
+    const Vec3 v0{1e-3, -2e-3, 5e-4};
+    const double rate = 0.05;  // 1/s: uniaxial compression along z with radial expansion
+    int id = 0;
+    for (int a = 0; a < 4; ++a)
+        for (int b = 0; b < 4; ++b)
+            for (int k = 0; k < 4; ++k) {
+                const Vec3 x{3.0 * kR * a, 3.0 * kR * b, 3.0 * kR * k};  // apart: no contacts
+                const Vec3 v = v0 + Vec3{0.5 * rate * x.x, 0.5 * rate * x.y, -rate * x.z};
+                c.particles.records.push_back(rig::particle(id++, "NiAl", x, kR, v));
+            }
+    {
+        sdem::Simulation sim(c);
+        EXPECT_GT(sim.kinetic_energy(), 0.0);
+        EXPECT_LT(sim.fluctuating_kinetic_energy(), 1e-12 * sim.kinetic_energy());
+    }
+    // One particle moves off the field by w: the fluctuation is that of a single outlier in a
+    // least-squares fit, between (1 - 1/n - leverage) and 1 times m w^2 / 2.
+    const Vec3 w{0, 0, 1e-4};
+    c.particles.records[5].velocity += w;
+    sdem::Simulation sim(c);
+    const double m = rig::sphere_mass(5910.0, kR);
+    const double e = sim.fluctuating_kinetic_energy() / (0.5 * m * sdem::norm2(w));
+    EXPECT_LE(e, 1.0 + 1e-9);
+    EXPECT_GT(e, 0.8);
+}
+
 }  // namespace

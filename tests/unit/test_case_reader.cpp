@@ -869,6 +869,19 @@ TEST_F(CaseReader, StageRules) {
                  "stage[1].walls.floor.velocity", "an array of 3 finite numbers (m/s)");
     expect_error(replace(kCase, "{ velocity = [0.0, 0.0, 0.0] }", "{ radial_velocity = 1e-6 }"), "walls.floor",
                  "stage[1].walls.floor.radial_velocity", "radial_velocity is for cylinder walls");
+    // ramp_time (added key): a pressure ramp over part of the stage, then a hold.
+    expect_error(replace(kCase, "{ pressure = 30e6 }", "{ pressure = 30e6, ramp_time = 601.0 }"), "ramp_time = 601",
+                 "stage[1].walls.punch.ramp_time", "must not be longer than the stage (600 s)");
+    expect_error(replace(kCase, "{ pressure = 30e6 }", "{ pressure = 30e6, ramp_time = 0.0 }"), "ramp_time = 0.0",
+                 "stage[1].walls.punch.ramp_time", "a finite number > 0 (s)");
+    expect_error(replace(kCase, "{ velocity = [0.0, 0.0, 0.0] }", "{ velocity = [0.0, 0.0, 0.0], ramp_time = 1.0 }"),
+                 "ramp_time = 1.0", "stage[1].walls.floor.ramp_time", "applies to a pressure ramp");
+    {
+        const Case r = parse(replace(kCase, "{ pressure = 30e6 }", "{ pressure = [30e6, 0.0], ramp_time = 300.0 }"));
+        ASSERT_TRUE(r.stages[1].walls.at("punch").ramp_time.has_value());
+        EXPECT_EQ(*r.stages[1].walls.at("punch").ramp_time, 300.0);
+        EXPECT_FALSE(r.stages[0].walls.at("punch").ramp_time.has_value());
+    }
 
     const Case c = parse(replace(kCase, "walls.floor = { velocity = [0.0, 0.0, 0.0] }",
                                  "walls.floor = { velocity = [0.0, 0.0, 1e-6] }\nwalls.die = { radial_velocity = -1e-7 }"));

@@ -67,6 +67,39 @@ constexpr Mat3 outer(const Vec3& a, const Vec3& b) {
     return t;
 }
 
+constexpr Vec3 operator*(const Mat3& a, const Vec3& v) {
+    return {a.m[0][0] * v.x + a.m[0][1] * v.y + a.m[0][2] * v.z, a.m[1][0] * v.x + a.m[1][1] * v.y + a.m[1][2] * v.z,
+            a.m[2][0] * v.x + a.m[2][1] * v.y + a.m[2][2] * v.z};
+}
+
+constexpr Mat3 operator*(const Mat3& a, const Mat3& b) {
+    Mat3 t;
+    for (int r = 0; r < 3; ++r)
+        for (int c = 0; c < 3; ++c)
+            for (int k = 0; k < 3; ++k) t.m[r][c] += a.m[r][k] * b.m[k][c];
+    return t;
+}
+
+// The inverse by cofactors; a singular matrix (|det| below tiny times the scale) gives zeros.
+inline Mat3 inverse_or_zero(const Mat3& a, double tiny = 1e-12) {
+    const auto& m = a.m;
+    Mat3 c;
+    c.m[0][0] = m[1][1] * m[2][2] - m[1][2] * m[2][1];
+    c.m[0][1] = m[0][2] * m[2][1] - m[0][1] * m[2][2];
+    c.m[0][2] = m[0][1] * m[1][2] - m[0][2] * m[1][1];
+    c.m[1][0] = m[1][2] * m[2][0] - m[1][0] * m[2][2];
+    c.m[1][1] = m[0][0] * m[2][2] - m[0][2] * m[2][0];
+    c.m[1][2] = m[0][2] * m[1][0] - m[0][0] * m[1][2];
+    c.m[2][0] = m[1][0] * m[2][1] - m[1][1] * m[2][0];
+    c.m[2][1] = m[0][1] * m[2][0] - m[0][0] * m[2][1];
+    c.m[2][2] = m[0][0] * m[1][1] - m[0][1] * m[1][0];
+    const double det = m[0][0] * c.m[0][0] + m[0][1] * c.m[1][0] + m[0][2] * c.m[2][0];
+    const double scale = std::abs(a.trace());
+    if (!(std::abs(det) > tiny * scale * scale * scale)) return Mat3{};
+    c *= 1.0 / det;
+    return c;
+}
+
 // Adds a (x) b into t without building a temporary.
 constexpr void add_outer(Mat3& t, const Vec3& a, const Vec3& b) {
     for (int r = 0; r < 3; ++r)

@@ -221,8 +221,14 @@ private:
                 explicit_dt_ > 0.0 ? "give a smaller [simulation] time_step"
                                    : "the contacts stiffened faster than the automatic time step follows; lower "
                                      "time_step_safety"));
+        // "auto" mass scaling follows the stiffness, so the step stays at its target.
+        Simulation::TimeStepBounds now = b;
+        if (sim_.mass_scaling_auto()) {
+            sim_.adapt_mass_scaling();
+            now = sim_.time_step_bounds();
+        }
         if (explicit_dt_ > 0.0) return;
-        dt_ = sim_.config().simulation.time_step_safety * std::min(b.rayleigh, b.stability);
+        dt_ = sim_.config().simulation.time_step_safety * std::min(now.rayleigh, now.stability);
         min_dt_ = std::min(min_dt_, dt_);
         max_dt_ = std::max(max_dt_, dt_);
     }
@@ -381,7 +387,7 @@ private:
         csv_append(row, dt_);
         // Both ratios are taken against the largest load the run has carried so far, so that an
         // unloaded specimen at rest does not read as dynamic just because its stored energy is ~0.
-        const double ke = sim_.kinetic_energy(), ee = sim_.elastic_energy();
+        const double ke = sim_.fluctuating_kinetic_energy(), ee = sim_.elastic_energy();
         const Simulation::ForceBalance fb = sim_.force_balance();
         max_elastic_ = std::max(max_elastic_, ee);
         max_contact_force_ = std::max(max_contact_force_, fb.mean_contact);
@@ -405,7 +411,8 @@ private:
 
     // Quasi-static limits (docs/sintering.md), checked on the state every stage ends in (the
     // state its snapshot reports); the largest ratios over all history rows go to summary.json.
-    // kinetic_elastic_ratio = KE / (largest elastic energy so far); unbalanced_force_ratio =
+    // kinetic_elastic_ratio = KE of the non-affine motion / (largest elastic energy so far);
+    // unbalanced_force_ratio =
     // mean |net force| / (largest mean |contact force| so far).
     static constexpr double kMaxKineticElasticRatio = 1e-3, kMaxUnbalancedForceRatio = 2e-2;
     void note_quasi_static(double ratio, double unbalanced) {

@@ -22,8 +22,11 @@ namespace {
 
 // Servo of pressure-controlled walls: each step the wall moves by kServoGain of the displacement
 // that would close the force error if the particles stood still (error / sum of contact
-// stiffnesses), and never by more than kServoMaxStep mean particle radii.
+// stiffnesses), plus an integral term, and never by more than kServoMaxStep mean particle radii.
+// With tau_p = dt / kServoGain and the integral's time tau_i, the closed loop on a stiff packing is
+// e'' + e' / tau_p + e / tau_i^2 = 0; tau_i = 4 tau_p makes it overdamped (damping ratio 2).
 constexpr double kServoGain = 0.05;
+constexpr double kServoIntegralGain = kServoGain * kServoGain / 16.0;  // dt^2 / tau_i^2
 constexpr double kServoMaxStep = 1e-3;
 
 template <class T>
@@ -191,6 +194,8 @@ void Simulation::begin_stage(std::size_t k, double t0) {
         w.control = it == s.walls.end() ? WallControl{} : it->second;
         w.velocity = Vec3{};
         w.radial_velocity = 0.0;
+        // A servo that goes on into the next stage keeps its integral (the creep rate it follows).
+        if (w.control.mode != WallControl::Mode::Pressure) w.servo_integral = w.servo_stiffness = 0.0;
         if (w.control.mode == WallControl::Mode::Velocity) {
             w.velocity = w.control.velocity;
             w.radial_velocity = w.control.radial_velocity;
@@ -258,18 +263,54 @@ void Simulation::choose_mass_scaling() {
         }
         target = std::min(total / kAutoSteps, shortest / kAutoStepsPerStage);
     }
+    auto_target_step_ = target;
+    for (std::size_t i = 0; i < n; ++i) p_.mass_scale[i] = rayleigh_mass_scale(i);
+    note_mass_scaling_range();
+}
+
+double Simulation::rayleigh_mass_scale(std::size_t i) const {
+    const MaterialConfig& m = case_.materials[p_.material[i]];
+    const double g = m.young_modulus / (2.0 * (1.0 + m.poisson_ratio));
+    const double rayleigh = kPi * p_.radius0[i] * std::sqrt(m.density / g) / (0.1631 * m.poisson_ratio + 0.8766);
+    const double ratio = auto_target_step_ / (case_.simulation.time_step_safety * rayleigh);
+    return std::max(1.0, ratio * ratio);
+}
+
+void Simulation::note_mass_scaling_range() {
     mass_scaling_ = 1.0;
     mass_scaling_min_ = std::numeric_limits<double>::infinity();
-    for (std::size_t i = 0; i < n; ++i) {
-        const MaterialConfig& m = case_.materials[p_.material[i]];
-        const double g = m.young_modulus / (2.0 * (1.0 + m.poisson_ratio));
-        const double rayleigh = kPi * p_.radius0[i] * std::sqrt(m.density / g) / (0.1631 * m.poisson_ratio + 0.8766);
-        const double ratio = target / (case_.simulation.time_step_safety * rayleigh);
-        p_.mass_scale[i] = std::max(1.0, ratio * ratio);
-        mass_scaling_ = std::max(mass_scaling_, p_.mass_scale[i]);
-        mass_scaling_min_ = std::min(mass_scaling_min_, p_.mass_scale[i]);
+    for (double f : p_.mass_scale) {
+        mass_scaling_ = std::max(mass_scaling_, f);
+        mass_scaling_min_ = std::min(mass_scaling_min_, f);
     }
-    if (n == 0) mass_scaling_min_ = 1.0;
+    if (p_.mass_scale.empty()) mass_scaling_min_ = 1.0;
+}
+
+// Contacts stiffen under load and as necks grow (a bond's shear spring 8 G* a is far stiffer than
+// a fresh Hertz contact), which would shrink the stable step many times over in a hot-pressing run.
+// "auto" therefore follows the stiffness: every particle gets the larger of its Rayleigh factor
+// and the factor that puts its own Gershgorin frequency (translation and rotation, the bound of
+// time_step_bounds) at the target step, so every particle keeps the same number of steps per
+// oscillation whatever the load. Velocities are kept: the change of inertia is a quasi-static one.
+void Simulation::adapt_mass_scaling() {
+    if (case_.simulation.mass_scaling || p_.size() == 0) return;
+    std::vector<double> kn, kt;
+    contact_stiffness_sums(kn, kt);
+    // omega_i = 2 safety / target  <=>  m_i s_i >= K_i target^2 / (2 safety^2).
+    const double c = auto_target_step_ * auto_target_step_ /
+                     (2.0 * case_.simulation.time_step_safety * case_.simulation.time_step_safety);
+    const std::size_t n = p_.size();
+    for (std::size_t i = 0; i < n; ++i) {
+        const double r = p_.radius[i];
+        const double m = p_.mass[i];
+        const double translation = c * (kn[i] + kt[i]) / m;
+        const double rotation = c * kt[i] * r * r / (0.4 * m * r * r);
+        const double f = std::max({rayleigh_mass_scale(i), translation, rotation});
+        p_.mass_scale[i] = f;
+        p_.inv_mass[i] = 1.0 / (f * m);
+        p_.inv_inertia[i] = 1.0 / (f * 0.4 * m * r * r);
+    }
+    note_mass_scaling_range();
 }
 
 double Simulation::elastic_energy() const {
@@ -629,14 +670,32 @@ void Simulation::compute_forces() {
     }
 }
 
+namespace {
+
+// Cundall's local damping: each component of the force loses alpha of its magnitude against the
+// velocity, f_k - alpha |f_k| sgn(v_k). It removes the energy of oscillations (also of the slow
+// rigid-body modes of a mass-scaled specimen between its walls) in proportion to the unbalanced
+// force, so a specimen that creeps steadily (zero net force) feels none of it, unlike a viscous
+// damper, which would drag on the creep of the scaled masses.
+inline double damped(double f, double v, double alpha) {
+    return v > 0.0 ? f - alpha * std::abs(f) : v < 0.0 ? f + alpha * std::abs(f) : f;
+}
+inline Vec3 damped(const Vec3& f, const Vec3& v, double alpha) {
+    if (alpha == 0.0) return f;
+    return {damped(f.x, v.x, alpha), damped(f.y, v.y, alpha), damped(f.z, v.z, alpha)};
+}
+
+}  // namespace
+
 void Simulation::advance(double dt) {
     const std::size_t n = p_.size();
     last_dt_ = dt;
     const double h = 0.5 * dt;
+    const double alpha = case_.simulation.local_damping;
 #pragma omp parallel for schedule(static) if (n >= kParallelMin)
     for (std::size_t i = 0; i < n; ++i) {
-        const Vec3 dv = (h * p_.inv_mass[i]) * p_.f[i];
-        const Vec3 dw = (h * p_.inv_inertia[i]) * p_.t[i];
+        const Vec3 dv = (h * p_.inv_mass[i]) * damped(p_.f[i], p_.v[i], alpha);
+        const Vec3 dw = (h * p_.inv_inertia[i]) * damped(p_.t[i], p_.w[i], alpha);
         p_.v[i] += dv;
         p_.w[i] += dw;
         p_.x[i] += dt * p_.v[i];
@@ -660,8 +719,8 @@ void Simulation::advance(double dt) {
     double z = 0.0;
 #pragma omp parallel for schedule(static) reduction(+ : z) if (n >= kParallelMin)
     for (std::size_t i = 0; i < n; ++i) {
-        const Vec3 vi = p_.v[i] + (h * p_.inv_mass[i]) * p_.f[i];
-        const Vec3 wi = p_.w[i] + (h * p_.inv_inertia[i]) * p_.t[i];
+        const Vec3 vi = p_.v[i] + (h * p_.inv_mass[i]) * damped(p_.f[i], p_.v[i], alpha);
+        const Vec3 wi = p_.w[i] + (h * p_.inv_inertia[i]) * damped(p_.t[i], p_.w[i], alpha);
         p_.v[i] = vi;
         p_.w[i] = wi;
         z += (((vi.x + vi.y) + (vi.z + wi.x)) + (wi.y + wi.z)) * 0.0;
@@ -730,7 +789,9 @@ double Simulation::wall_pressure_area(const Wall& w) const {
 
 double Simulation::wall_pressure_target(const Wall& w) const {
     if (w.control.mode != WallControl::Mode::Pressure) return 0.0;
-    return w.control.pressure_start + (w.control.pressure_end - w.control.pressure_start) * stage_fraction();
+    const double f = w.control.ramp_time ? std::clamp((time_ - stage_t0_) / *w.control.ramp_time, 0.0, 1.0)
+                                         : stage_fraction();
+    return w.control.pressure_start + (w.control.pressure_end - w.control.pressure_start) * f;
 }
 
 void Simulation::update_servos(double dt) {
@@ -744,11 +805,21 @@ void Simulation::update_servos(double dt) {
         const double target = wall_pressure_target(w) * wall_pressure_area(w);
         const double error = target - w.normal_force;
         const double max_speed = kServoMaxStep * mean_r / dt;
+        // A wall that lost its contacts keeps the stiffness it last had: closing the gap at full
+        // speed would hit a stiff (bonded) packing far too hard.
+        if (w.stiffness > 0.0) w.servo_stiffness = w.stiffness;
+        // Without contacts there is no creep to follow: a kept integral would carry the wall away.
+        if (w.contacts == 0) w.servo_integral = 0.0;
         double speed = 0.0;
-        if (w.stiffness > 0.0)
-            speed = std::clamp(kServoGain * error / (w.stiffness * dt), -max_speed, max_speed);
-        else if (error > 0.0)
+        if (w.servo_stiffness > 0.0) {
+            // Proportional-integral: the integral carries the creep rate of a sintering specimen, so
+            // the wall follows it without a lagging pressure.
+            const double gap = error / w.servo_stiffness;  // m the wall is away from its target
+            w.servo_integral = std::clamp(w.servo_integral + gap * kServoIntegralGain / dt, -max_speed, max_speed);
+            speed = std::clamp(kServoGain * gap / dt + w.servo_integral, -max_speed, max_speed);
+        } else if (error > 0.0) {
             speed = max_speed;
+        }
         // Planes advance along their normal (towards the particles); cylinders shrink.
         if (w.is_plane())
             w.velocity = speed * w.normal;
@@ -757,19 +828,11 @@ void Simulation::update_servos(double dt) {
     }
 }
 
-Simulation::TimeStepBounds Simulation::time_step_bounds() const {
+// Normal and tangential stiffness of every particle's contacts, summed per particle [N/m].
+void Simulation::contact_stiffness_sums(std::vector<double>& kn, std::vector<double>& kt) const {
     const std::size_t n = p_.size();
-    double dt_r = std::numeric_limits<double>::infinity();
-    // Rayleigh step of every particle with its scaled mass.
-    for (std::size_t i = 0; i < n; ++i) {
-        const MaterialConfig& m = case_.materials[p_.material[i]];
-        const double r = p_.radius[i];
-        const double rho = 1.0 / (p_.inv_mass[i] * 4.0 / 3.0 * kPi * r * r * r);
-        const double g = m.young_modulus / (2.0 * (1.0 + m.poisson_ratio));
-        dt_r = std::min(dt_r, kPi * r * std::sqrt(rho / g) / (0.1631 * m.poisson_ratio + 0.8766));
-    }
-    // Gershgorin bound on the contact stiffness matrix, summed over each particle's contacts.
-    std::vector<double> kn(n, 0.0), kt(n, 0.0);
+    kn.assign(n, 0.0);
+    kt.assign(n, 0.0);
     const std::size_t nw = walls_.size();
     for (std::size_t i = 0; i < n; ++i) {
         for (std::uint32_t k = pairs_.begin[i]; k < pairs_.begin[i + 1]; ++k) {
@@ -801,6 +864,22 @@ Simulation::TimeStepBounds Simulation::time_step_bounds() const {
             kt[i] += 8.0 * pp.g_star * std::sqrt(p_.radius[i] * u);
         }
     }
+}
+
+Simulation::TimeStepBounds Simulation::time_step_bounds() const {
+    const std::size_t n = p_.size();
+    double dt_r = std::numeric_limits<double>::infinity();
+    // Rayleigh step of every particle with its scaled mass.
+    for (std::size_t i = 0; i < n; ++i) {
+        const MaterialConfig& m = case_.materials[p_.material[i]];
+        const double r = p_.radius[i];
+        const double rho = 1.0 / (p_.inv_mass[i] * 4.0 / 3.0 * kPi * r * r * r);
+        const double g = m.young_modulus / (2.0 * (1.0 + m.poisson_ratio));
+        dt_r = std::min(dt_r, kPi * r * std::sqrt(rho / g) / (0.1631 * m.poisson_ratio + 0.8766));
+    }
+    // Gershgorin bound on the contact stiffness matrix, summed over each particle's contacts.
+    std::vector<double> kn, kt;
+    contact_stiffness_sums(kn, kt);
     // Gershgorin: omega^2 <= 2 sum(k_n + k_t) / m (translation) and 2 sum(k_t) r^2 / I (rotation).
     // It leaves out the damping and the coupling of translation and rotation in the slip mode, so
     // time_step_safety above 0.2 can be unstable with strong damping (docs/design.md).
@@ -830,6 +909,48 @@ double Simulation::critical_time_step() const {
 double Simulation::kinetic_energy() const {
     return deterministic_sum<double>(p_.size(), [&](std::size_t i) {
         return 0.5 * norm2(p_.v[i]) / p_.inv_mass[i] + 0.5 * norm2(p_.w[i]) / p_.inv_inertia[i];
+    });
+}
+
+double Simulation::fluctuating_kinetic_energy() const {
+    // Mass-weighted moments of positions and velocities about the centre of mass, then the
+    // least-squares velocity gradient L = (sum m dv dx^T)(sum m dx dx^T)^-1 of the affine flow.
+    struct Moments {
+        double m = 0.0;
+        Vec3 mx{}, mv{};
+        Mat3 mxx{}, mvx{};
+        Moments& operator+=(const Moments& o) {
+            m += o.m;
+            mx += o.mx;
+            mv += o.mv;
+            mxx += o.mxx;
+            mvx += o.mvx;
+            return *this;
+        }
+    };
+    const std::size_t n = p_.size();
+    if (n == 0) return 0.0;
+    const Vec3 x0 = p_.x[0];  // a reference point keeps the sums well conditioned
+    const Moments s = deterministic_sum<Moments>(n, [&](std::size_t i) {
+        const double m = 1.0 / p_.inv_mass[i];
+        const Vec3 x = p_.x[i] - x0;
+        Moments r;
+        r.m = m;
+        r.mx = m * x;
+        r.mv = m * p_.v[i];
+        add_outer(r.mxx, m * x, x);
+        add_outer(r.mvx, m * p_.v[i], x);
+        return r;
+    });
+    const Vec3 xc = (1.0 / s.m) * s.mx, vc = (1.0 / s.m) * s.mv;
+    Mat3 cxx = s.mxx, cvx = s.mvx;
+    cxx += outer(-s.m * xc, xc);  // central moments
+    cvx += outer(-s.m * vc, xc);
+    const Mat3 grad = cvx * inverse_or_zero(cxx);
+    return deterministic_sum<double>(n, [&](std::size_t i) {
+        const Vec3 x = p_.x[i] - x0 - xc;
+        const Vec3 dv = p_.v[i] - vc - grad * x;
+        return 0.5 * norm2(dv) / p_.inv_mass[i] + 0.5 * norm2(p_.w[i]) / p_.inv_inertia[i];
     });
 }
 

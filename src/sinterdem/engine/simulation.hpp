@@ -106,6 +106,9 @@ public:
     double mass_scaling() const { return mass_scaling_; }
     double mass_scaling_min() const { return mass_scaling_min_; }
     bool mass_scaling_auto() const { return !case_.simulation.mass_scaling.has_value(); }
+    // With "auto": re-chooses every particle's factor for the current contact stiffness, so that the
+    // stable step stays at the target (the runner calls it when it refreshes the step).
+    void adapt_mass_scaling();
 
     // Quasi-static diagnostics: elastic energy stored in the contacts [J]; mean |net force| on a
     // particle and mean |contact force| [N] (their ratio is the unbalanced-force ratio).
@@ -155,6 +158,11 @@ public:
 
     // Diagnostics.
     double kinetic_energy() const;  // with the scaled masses the dynamics uses [J]
+    // Kinetic energy of the motion that is not the mean (affine) flow of the packing: velocities
+    // less the centre-of-mass velocity and the least-squares velocity gradient times the position,
+    // plus all of the rotation [J]. A creeping (sintering) specimen moves steadily with no inertia
+    // worth the name; only this part is dynamics.
+    double fluctuating_kinetic_energy() const;
     int contact_count() const;      // touching pairs + particle-wall contacts
     int neck_count() const;         // pairs in the neck or bond regime
     double solid_volume() const;    // sum of particle volumes at the current radii [m^3]
@@ -177,6 +185,9 @@ private:
     [[noreturn]] void fail_non_finite() const;
     void update_temperature();
     void choose_mass_scaling();
+    double rayleigh_mass_scale(std::size_t i) const;
+    void note_mass_scaling_range();
+    void contact_stiffness_sums(std::vector<double>& kn, std::vector<double>& kt) const;
     bool needs_rebuild() const;
     void rebuild();
     void compute_forces();
@@ -203,6 +214,7 @@ private:
     PairContacts pc_;
     WallContacts wc_;
     double skin_ = 0.0, max_radius0_ = 0.0, mass_scaling_ = 1.0, mass_scaling_min_ = 1.0;
+    double auto_target_step_ = 0.0;  // [s], the step "auto" mass scaling aims at
     double time_ = 0.0, temperature_ = 293.0, last_dt_ = 0.0;
     double applied_temperature_ = -1.0;
     double growth_ = 1.0;  // temperature the radii were last computed for

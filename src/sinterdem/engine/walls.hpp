@@ -26,6 +26,9 @@ struct Wall {
     WallControl control;
     Vec3 velocity{};               // m/s
     double radial_velocity = 0.0;  // m/s (cylinders)
+    // Pressure servo state: its integral term [m/s] and the contact stiffness it last saw [N/m].
+    double servo_integral = 0.0;
+    double servo_stiffness = 0.0;
 
     // Reaction of the last force evaluation.
     Vec3 force{};             // total force exerted by the particles on the wall [N]

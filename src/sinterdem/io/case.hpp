@@ -22,6 +22,7 @@ struct SimulationConfig {
     std::uint64_t seed = 1;
     Vec3 gravity{};                       // m/s^2
     std::optional<double> neighbor_skin;  // m; nullopt = automatic (added key, see docs)
+    double local_damping = 0.0;           // Cundall's local damping coefficient, [0, 1) (added key)
 };
 
 struct DomainConfig {
@@ -114,6 +115,7 @@ struct WallControl {
     Vec3 velocity{};                     // m/s, Velocity mode
     double radial_velocity = 0.0;        // m/s, Velocity mode of a cylinder: rate of change of the radius (added key)
     double pressure_start = 0.0, pressure_end = 0.0;  // Pa, Pressure mode: linear ramp over the stage
+    std::optional<double> ramp_time;     // s, Pressure mode (added key): ramp over this much of the stage, then hold
 };
 
 struct StageConfig {

@@ -628,7 +628,8 @@ void Parser::run(const toml::table& root_table) {
 void Parser::simulation(const Section& root) {
     auto s = subtable(root, "simulation", "a table [simulation]");
     if (!s) return;
-    check_keys(*s, {"time_step", "time_step_safety", "mass_scaling", "threads", "seed", "gravity", "neighbor_skin"},
+    check_keys(*s, {"time_step", "time_step_safety", "mass_scaling", "threads", "seed", "gravity", "neighbor_skin",
+                      "local_damping"},
                "[simulation]");
     SimulationConfig& sim = c_.simulation;
     if (auto v = number_or_auto(*s, "time_step", positive_finite, "\"auto\" or a finite number > 0 (s)"))
@@ -644,6 +645,9 @@ void Parser::simulation(const Section& root) {
     if (auto v = vec3(*s, "gravity", false, "an array of 3 finite numbers (m/s^2)")) sim.gravity = *v;
     if (auto v = number(*s, "neighbor_skin", false, positive_finite, "a finite number > 0 (m)"))
         sim.neighbor_skin = *v;
+    if (auto v = number(*s, "local_damping", false, [](double x) { return x >= 0.0 && x < 1.0; },
+                        "a number in [0, 1)"))
+        sim.local_damping = *v;
 }
 
 void Parser::domain(const Section& root) {
@@ -986,6 +990,10 @@ void Parser::stages(const Section& root) {
                          fmt::format("a pressure on the plane wall '{}' needs an area: set area = ... (m^2) in its "
                                      "[[wall]] table, or add a cylinder wall whose cross-section is then used",
                                      name));
+                if (control.ramp_time && *control.ramp_time > st.duration)
+                    fail(c_.line_of(path + ".ramp_time"), path + ".ramp_time",
+                         fmt::format("the ramp ({} s) must not be longer than the stage ({} s)", *control.ramp_time,
+                                     st.duration));
                 st.walls[name] = control;
             }
         }
@@ -994,7 +1002,7 @@ void Parser::stages(const Section& root) {
 }
 
 WallControl Parser::wall_control(const Section& e, const WallConfig& wall) {
-    check_keys(e, {"pressure", "velocity", "radial_velocity"}, "a stage's wall control");
+    check_keys(e, {"pressure", "velocity", "radial_velocity", "ramp_time"}, "a stage's wall control");
     WallControl control;
     int given = 0;
     for (const char* k : {"pressure", "velocity", "radial_velocity"}) given += e.table->contains(k);
@@ -1007,6 +1015,9 @@ WallControl Parser::wall_control(const Section& e, const WallConfig& wall) {
     if (const toml::node* n = find(e, "pressure", false, kPressure)) {
         control.mode = WallControl::Mode::Pressure;
         std::tie(control.pressure_start, control.pressure_end) = ramp(e, "pressure", *n, any_finite, kPressure);
+        control.ramp_time = number(e, "ramp_time", false, positive_finite, "a finite number > 0 (s)");
+    } else if (e.table->contains("ramp_time")) {
+        fail(key_line(e, "ramp_time"), e.key("ramp_time"), "ramp_time applies to a pressure ramp; give pressure too");
     } else if (auto v = vec3(e, "velocity", false, "an array of 3 finite numbers (m/s)")) {
         control.mode = WallControl::Mode::Velocity;
         control.velocity = *v;

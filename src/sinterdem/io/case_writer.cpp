@@ -150,9 +150,10 @@ toml::table size_table(const SizeDistributionConfig& d) {
 
 toml::table wall_control_table(const WallControl& w) {
     toml::table t;
-    if (w.mode == WallControl::Mode::Pressure)
+    if (w.mode == WallControl::Mode::Pressure) {
         t.insert("pressure", pair(w.pressure_start, w.pressure_end));
-    else if (w.radial_velocity != 0.0)
+        if (w.ramp_time) t.insert("ramp_time", *w.ramp_time);
+    } else if (w.radial_velocity != 0.0)
         t.insert("radial_velocity", w.radial_velocity);
     else
         t.insert("velocity", vec(w.velocity));
@@ -179,6 +180,7 @@ std::string case_to_toml(const Case& c) {
     s.insert("seed", static_cast<std::int64_t>(sim.seed));
     s.insert("gravity", vec(sim.gravity));
     if (sim.neighbor_skin) s.insert("neighbor_skin", *sim.neighbor_skin);
+    if (sim.local_damping > 0.0) s.insert("local_damping", sim.local_damping);
     root.insert("simulation", std::move(s));
 
     if (c.domain.present) {
