@@ -1,10 +1,16 @@
-// `sinterdem report DIR` on a tiny run, a partial run and bad folders; `--set` on the command line.
+// `sinterdem report DIR` on a tiny run, a partial run, a constructed run with known findings and bad
+// folders; `--set` on the command line.
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <array>
 #include <filesystem>
 #include <fstream>
+#include <functional>
+#include <iomanip>
+#include <sstream>
 #include <string>
+#include <vector>
 
 #include "support/command.hpp"
 
@@ -79,6 +85,7 @@ TEST_F(ReportCli, WritesReportAndPlots) {
     EXPECT_NE(md.find("the case has no stage named 'sintering'"), std::string::npos) << md;
     EXPECT_NE(md.find("the case has no material 'Al2O3'"), std::string::npos) << md;
     EXPECT_NE(md.find("-1861.6"), std::string::npos);  // the paper's values stand beside ours
+    EXPECT_NE(md.find("## Findings of the paper, checked"), std::string::npos) << md;
     // The report's files join the run's manifest, so that `run --force` takes them away with the run.
     EXPECT_NE(cmd::read_text(out / ".sinterdem-run.json").find("plots/macro_stress_xx.png"), std::string::npos);
     EXPECT_EQ(cmd::sinterdem("run " + (dir_ / "case.toml").string() + " --out " + out.string() + " --quiet --force").code,
@@ -107,6 +114,170 @@ TEST_F(ReportCli, PartialRunWithHistoryOnly) {
     const std::string md = cmd::read_text(partial / "report.md");
     EXPECT_NE(md.find("partial"), std::string::npos) << md;
     EXPECT_NE(md.find("has not finished stage 'unloading'"), std::string::npos) << md;
+}
+
+// A hot-pressing run written by hand (no simulation): the stages of the study, 10 s each, with
+// stresses chosen so that findings 1, 3, 6 and 7 hold and findings 2, 4, 5 and 8 do not.
+struct HistoryRow {
+    double time;
+    const char* stage;
+    double density;
+    std::array<double, 6> total;  // MPa: xx, yy, zz, xy, xz, yz
+    std::array<double, 3> sint;   // MPa: xx, yy, zz
+    int necks;
+};
+
+const std::vector<HistoryRow>& hot_pressing_history() {
+    static const std::vector<HistoryRow> rows = {
+        {0, "loading", 0.62, {0, 0, 0, 0, 0, 0}, {0, 0, 0}, 0},
+        {10, "loading", 0.63, {-10, -10.5, -11, 0, 0, 0}, {0, 0, 0}, 0},         // 1: within 10 %
+        {15, "heating", 0.64, {-20, -21, -22, 0, 0, 0}, {0, 0, 0}, 0},           // 1: last row without necks
+        {20, "heating", 0.66, {-25, -20, -30, 0, 0, 0}, {0.5, 0.5, 0.5}, 5},      // anisotropic, but has necks
+        {30, "sintering", 0.93, {-16, -16.5, -29.6, 0, 0, 0}, {1.8, 1.8, 1.5}, 10},  // 2, 4 fail; 3, 7 hold
+        {40, "cooling", 0.93, {-15, -15, -30, 0, 0, 0}, {0, 0, 0}, 10},
+        {50, "unloading", 0.94, {0.01, 0.02, -0.03, 0, 0.2, 0}, {0, 0, 0}, 10},  // 5: xz 0.2 MPa fails
+    };
+    return rows;
+}
+
+void write_history(const fs::path& file, std::size_t nrows) {
+    std::ofstream o(file);
+    o << std::setprecision(12)
+      << "time,step,stage,temperature,relative_density,sxx,syy,szz,sxy,sxz,syz,sxx_sint,syy_sint,szz_sint,"
+         "sxx_ve,syy_ve,szz_ve,kinetic_energy,contacts,necks\n";
+    for (std::size_t k = 0; k < nrows && k < hot_pressing_history().size(); ++k) {
+        const HistoryRow& r = hot_pressing_history()[k];
+        o << r.time << "," << k << "," << r.stage << ",293," << r.density;
+        for (double s : r.total) o << "," << s * 1e6;
+        for (double s : r.sint) o << "," << s * 1e6;
+        for (int d = 0; d < 3; ++d) o << "," << (r.total[d] - r.sint[d]) * 1e6;
+        o << ",0,0," << r.necks << "\n";
+    }
+}
+
+// Ten particles of radius 1..10 um: Al2O3 the five small ones, NiAl the five large ones;
+// HYDROSTATIC(material is Al2O3, radius in um) gives the stress in MPa.
+void write_particles(const fs::path& folder, const std::function<double(bool, int)>& hydrostatic) {
+    fs::create_directories(folder);
+    std::ofstream o(folder / "particles.csv");
+    o << std::setprecision(12) << "id,material,x,y,z,radius,hydrostatic\n";
+    for (int k = 1; k <= 10; ++k) {
+        const bool alumina = k <= 5;
+        o << k << "," << (alumina ? "Al2O3" : "NiAl") << "," << k * 1e-5 << "," << (k % 3) * 1e-5 << ","
+          << (k % 2) * 1e-5 << "," << k * 1e-6 << "," << hydrostatic(alumina, k) * 1e6 << "\n";
+    }
+}
+
+void write_hot_pressing_case(const fs::path& folder) {
+    // The punch pressure falls to 20 MPa during sintering: finding 2 must use that last value.
+    std::ofstream(folder / "case.toml") << R"([[material]]
+name = "NiAl"
+[[material]]
+name = "Al2O3"
+[[stage]]
+name = "loading"
+duration = 10.0
+walls.punch = { pressure = [0.0, 30e6] }
+[[stage]]
+name = "heating"
+duration = 10.0
+walls.punch = { pressure = 30e6 }
+[[stage]]
+name = "sintering"
+duration = 10.0
+walls.punch = { pressure = [30e6, 20e6] }
+[[stage]]
+name = "cooling"
+duration = 10.0
+walls.punch = { pressure = 20e6 }
+[[stage]]
+name = "unloading"
+duration = 10.0
+walls.punch = { pressure = [20e6, 0.0] }
+)";
+}
+
+// The row of finding K in report.md's findings table, or "" without one.
+std::string finding_row(const std::string& md, int k) {
+    const std::size_t start = md.find("## Findings of the paper, checked");
+    if (start == std::string::npos) return "";
+    const std::string section = md.substr(start, md.find("\n## ", start + 1) - start);
+    const std::size_t at = section.find("\n| " + std::to_string(k) + " |");
+    if (at == std::string::npos) return "";
+    return section.substr(at + 1, section.find('\n', at + 1) - at - 1);
+}
+
+// The verdict of finding K: the bold last cell of its row.
+std::string verdict(const std::string& md, int k) {
+    const std::string row = finding_row(md, k);
+    const std::size_t end = row.rfind("** |");
+    const std::size_t begin = end == std::string::npos ? std::string::npos : row.rfind("| **", end);
+    return begin == std::string::npos ? "" : row.substr(begin + 4, end - begin - 4);
+}
+
+std::size_t count_of(const std::string& text, const std::string& part) {
+    std::size_t n = 0;
+    for (std::size_t at = text.find(part); at != std::string::npos; at = text.find(part, at + 1)) ++n;
+    return n;
+}
+
+TEST_F(ReportCli, FindingsOfThePaperOnAConstructedRun) {
+    if (!cmd::system_python_has_matplotlib()) GTEST_SKIP() << "/usr/bin/python3 has no matplotlib";
+    const fs::path run = dir_ / "hp";
+    fs::create_directories(run);
+    write_hot_pressing_case(run);
+    write_history(run / "history.csv", hot_pressing_history().size());
+    // At the end of sintering and cooling the small Al2O3 particles carry the large compressive
+    // stresses. After unloading the smallest fifth still has the larger mean |stress| (50 against
+    // 47.5 MPa), but the largest particle carries the largest one, so finding 8 fails on that alone.
+    const auto sintered = [](bool alumina, int r) { return alumina ? -200.0 / r : 10.0; };
+    write_particles(run / "snapshots" / "sintering", sintered);
+    write_particles(run / "snapshots" / "cooling", sintered);
+    write_particles(run / "snapshots" / "unloading",
+                    [](bool alumina, int r) { return alumina ? -50.0 : (r == 10 ? 90.0 : 5.0); });
+    // summary.json has the full macro tensor after unloading, shear included.
+    std::ofstream(run / "summary.json") << R"({"steps": 6, "snapshots": {"unloading": {"macro_stress": {
+        "total": [[1e4, 0, 2e5], [0, 2e4, 0], [2e5, 0, -3e4]],
+        "sintering": [[0, 0, 0], [0, 0, 0], [0, 0, 0]],
+        "viscoelastic": [[1e4, 0, 2e5], [0, 2e4, 0], [2e5, 0, -3e4]]}}}})";
+
+    const cmd::Result r = cmd::sinterdem("report " + run.string());
+    ASSERT_EQ(r.code, 0) << r.output;
+    const std::string md = cmd::read_text(run / "report.md");
+    const char* expected[] = {"PASS", "NOT MET", "PASS", "NOT MET", "NOT MET", "PASS", "PASS", "NOT MET"};
+    for (int k = 1; k <= 8; ++k) EXPECT_EQ(verdict(md, k), expected[k - 1]) << "finding " << k << "\n" << md;
+    // The measured values and the criteria are stated.
+    EXPECT_NE(finding_row(md, 1).find("within 10 % of their mean"), std::string::npos) << md;
+    EXPECT_NE(finding_row(md, 1).find("t = 15 s, stage 'heating'"), std::string::npos) << md;
+    EXPECT_NE(finding_row(md, 2).find("p = 20 MPa (the punch pressure of stage 'sintering' in case.toml)"),
+              std::string::npos) << md;
+    EXPECT_NE(finding_row(md, 2).find("σzz -29.6 MPa"), std::string::npos) << md;
+    EXPECT_NE(finding_row(md, 3).find("mean 1.7 MPa"), std::string::npos) << md;
+    EXPECT_NE(finding_row(md, 4).find("ratio 0.557"), std::string::npos) << md;
+    EXPECT_NE(finding_row(md, 5).find("largest \\|σxz\\| = 0.2 MPa"), std::string::npos) << md;
+    EXPECT_NE(finding_row(md, 6).find("NiAl mean 22 MPa (5 particles)"), std::string::npos) << md;
+    EXPECT_NE(finding_row(md, 7).find("relative density 0.93"), std::string::npos) << md;
+    EXPECT_NE(finding_row(md, 8).find("end of sintering (PASS)"), std::string::npos) << md;
+    EXPECT_NE(finding_row(md, 8).find("end of the process ('unloading') (NOT MET): mean \\|σh\\| of the smallest "
+                                      "fifth (2 particles, r ≤ 2 µm) 50 MPa, of the largest fifth (r ≥ 9 µm) 47.5 MPa: "
+                                      "higher; largest \\|σh\\| 90 MPa at r = 10 µm"),
+              std::string::npos) << md;
+    EXPECT_NE(finding_row(md, 8).find("not in the smaller half"), std::string::npos) << md;
+    // One pointer to the study's explanation per finding that is not met.
+    EXPECT_EQ(count_of(md, "see docs/hot-pressing-study.md for why"), 4u) << md;
+
+    // The same run cut in stage 'heating', before any neck: only what has happened can be judged.
+    const fs::path partial = dir_ / "hp_partial";
+    fs::create_directories(partial);
+    write_hot_pressing_case(partial);
+    write_history(partial / "history.csv", 3);
+    ASSERT_EQ(cmd::sinterdem("report " + partial.string()).code, 0);
+    const std::string pmd = cmd::read_text(partial / "report.md");
+    EXPECT_EQ(verdict(pmd, 1), "PASS") << pmd;
+    for (int k = 2; k <= 8; ++k) EXPECT_EQ(verdict(pmd, k), "NOT AVAILABLE") << "finding " << k << "\n" << pmd;
+    EXPECT_NE(finding_row(pmd, 2).find("has not finished stage 'sintering'"), std::string::npos) << pmd;
+    EXPECT_NE(finding_row(pmd, 7).find("first history row (PASS)"), std::string::npos) << pmd;
+    EXPECT_EQ(count_of(pmd, "hot-pressing-study.md"), 0u) << pmd;
 }
 
 TEST_F(ReportCli, FolderWithoutHistoryIsBadInput) {

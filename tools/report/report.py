@@ -309,6 +309,19 @@ class Run:
                 "viscoelastic": ("sxx_ve", "syy_ve", "szz_ve")}
         return {k: [to_float(r.get(c)) for c in cs] for k, cs in cols.items()}
 
+    def macro_tensor_at_end(self, stage):
+        """The total macro stress [xx, yy, zz, xy, xz, yz] in Pa at the end of STAGE (summary.json, else history)."""
+        snap = self.summary.get("snapshots", {}).get(stage.name) if isinstance(self.summary.get("snapshots"), dict) else None
+        try:
+            t = snap["macro_stress"]["total"]
+            return [float(t[i][j]) for i, j in ((0, 0), (1, 1), (2, 2), (0, 1), (0, 2), (1, 2))]
+        except (KeyError, IndexError, TypeError, ValueError):
+            pass
+        if stage.end_row is None:
+            return None
+        r = self.rows[stage.end_row]
+        return [to_float(r.get(c)) for c in ("sxx", "syy", "szz", "sxy", "sxz", "syz")]
+
     def row_value(self, stage, name):
         if stage.end_row is None:
             return math.nan
@@ -822,6 +835,290 @@ def table4(run):
                      + ([""] + notes if notes else []))
 
 
+# ---------------------------------------------------------------------------------------------
+# The paper's findings, checked against the run
+
+PASS, NOT_MET, NOT_AVAILABLE = "PASS", "NOT MET", "NOT AVAILABLE"
+STUDY_PRESSURE = 30e6  # Pa: the punch pressure of the paper's study, when case.toml does not give one
+WHY_DOC = "docs/hot-pressing-study.md"
+AXES = ("σxx", "σyy", "σzz")
+
+
+def verdict(ok):
+    return PASS if ok else NOT_MET
+
+
+def overall(parts):
+    """A finding's verdict from its parts (verdict, label, text): NOT MET if one fails, PASS if all pass."""
+    verdicts = [v for v, _, _ in parts]
+    if NOT_MET in verdicts:
+        return NOT_MET
+    if verdicts and all(v == PASS for v in verdicts):
+        return PASS
+    return NOT_AVAILABLE
+
+
+def finite(*values):
+    return all(v is not None and math.isfinite(v) for v in values)
+
+
+def pct(fraction):
+    return f"{100.0 * fraction:.1f} %" if finite(fraction) else DASH
+
+
+def tol_text(fraction):
+    return f"{100.0 * fraction:g} %"
+
+
+def um(radius):
+    return f"{radius * 1e6:.3g} µm"
+
+
+def components(names, values):
+    return ", ".join(f"{n} {num(mpa(v))}" for n, v in zip(names, values)) + " MPa"
+
+
+def macro_or_reason(run, name):
+    """(macro stresses at the end of stage NAME, None), or (None, why they are missing)."""
+    problem = stage_problem(run, name)
+    if problem:
+        return None, problem
+    ms = run.macro_at_end(run.stage(name))
+    return (ms, None) if ms else (None, f"history.csv has no row of stage '{name}'")
+
+
+def isotropy(label, values, tolerance, names=AXES):
+    """(verdict, label, text): each of the three VALUES within TOLERANCE (a fraction) of their mean."""
+    if not finite(*values):
+        return NOT_AVAILABLE, label, "a normal stress component is missing"
+    mean = sum(values) / 3.0
+    if mean == 0.0:
+        return NOT_AVAILABLE, label, f"{components(names, values)}: the mean is 0, so no relative deviation"
+    dev = max(abs(v - mean) for v in values) / abs(mean)
+    return (verdict(dev <= tolerance), label,
+            f"{components(names, values)}; mean {num(mpa(mean))} MPa, largest deviation {pct(dev)} of the mean")
+
+
+def row_before_necks(run):
+    """(index of the last history row before the first sintering neck, None), or (None, why there is none).
+
+    With no neck in history at all, the last row before stage 'sintering' (or the last row, while the run has
+    not reached it) is taken."""
+    if not run.rows:
+        return None, "history.csv has no rows"
+    if not run.has("necks"):
+        return None, "history.csv has no necks column"
+    first = next((i for i, n in enumerate(column(run.rows, "necks")) if n > 0), None)
+    if first is None and run.stage("sintering") is None:
+        return None, "no neck appears in history.csv, and the case has no stage 'sintering' to be before"
+    if first is None:
+        first = next((i for i, s in enumerate(run.stage_of_row) if s == "sintering"), len(run.rows))
+    if first == 0:
+        return None, "the first history row already has necks (or is in stage 'sintering')"
+    return first - 1, None
+
+
+def finding_isotropic_before_sintering(run):
+    tol = 0.10
+    ms, why = macro_or_reason(run, "loading")
+    parts = [isotropy("end of loading", ms["total"], tol) if ms else (NOT_AVAILABLE, "end of loading", why)]
+    i, why = row_before_necks(run)
+    if i is None:
+        parts.append((NOT_AVAILABLE, "last history row before any neck", why))
+    else:
+        label = f"last history row before any neck (t = {num(float(run.time[i]))} s, stage '{run.stage_of_row[i]}')"
+        parts.append(isotropy(label, [to_float(run.rows[i].get(c)) for c in ("sxx", "syy", "szz")], tol))
+    criterion = (f"each of σxx, σyy, σzz within {tol_text(tol)} of their mean, at both moments")
+    return "Before sintering σxx ≈ σyy ≈ σzz", criterion, parts
+
+
+def punch_target(run):
+    """(p in Pa, where it comes from): the last pressure of wall 'punch' in stage 'sintering', else 30 MPa."""
+    st = run.stage("sintering")
+    control = st.walls.get("punch") if st is not None and isinstance(st.walls, dict) else None
+    p = control.get("pressure") if isinstance(control, dict) else None
+    if isinstance(p, list) and p:
+        p = p[-1]
+    if isinstance(p, (int, float)) and not isinstance(p, bool) and math.isfinite(p) and p > 0:
+        return float(p), "the punch pressure of stage 'sintering' in case.toml"
+    return STUDY_PRESSURE, "the study's value; case.toml gives no punch pressure for stage 'sintering'"
+
+
+def finding_axial_stress(run):
+    tol = 0.05
+    p, source = punch_target(run)
+    criterion = f"σzz within {tol_text(tol)} of −p, p = {num(mpa(p))} MPa ({source})"
+    ms, why = macro_or_reason(run, "sintering")
+    szz = ms["total"][2] if ms else math.nan
+    if ms is None:
+        part = (NOT_AVAILABLE, "end of sintering", why)
+    elif not finite(szz):
+        part = (NOT_AVAILABLE, "end of sintering", "no σzz value")
+    else:
+        dev = abs(szz + p) / p
+        part = (verdict(dev <= tol), "end of sintering", f"σzz {num(mpa(szz))} MPa, {pct(dev)} of p away from −p")
+    return f"At the end of sintering σzz ≈ −{num(mpa(p))} MPa", criterion, [part]
+
+
+def finding_sintering_stress(run):
+    tol, lo, hi = 0.20, 0.5e6, 4e6
+    criterion = (f"each of σxx_sint, σyy_sint, σzz_sint within {tol_text(tol)} of their mean, and the mean "
+                 f"between {num(mpa(lo))} and {num(mpa(hi))} MPa")
+    title = "At the end of sintering the sintering-driving stress is isotropic and 0.5–4 MPa"
+    ms, why = macro_or_reason(run, "sintering")
+    if ms is None:
+        return title, criterion, [(NOT_AVAILABLE, "end of sintering", why)]
+    v = ms["sintering"]
+    iso, label, text = isotropy("end of sintering", v, tol, ("σxx_sint", "σyy_sint", "σzz_sint"))
+    if iso == NOT_AVAILABLE:
+        return title, criterion, [(iso, label, text)]
+    in_range = lo <= sum(v) / 3.0 <= hi
+    text += f"; mean {'inside' if in_range else 'outside'} {num(mpa(lo))}–{num(mpa(hi))} MPa"
+    return title, criterion, [(verdict(iso == PASS and in_range), label, text)]
+
+
+def finding_radial_smaller(run):
+    limit = 0.5
+    criterion = f"|σxx| and |σyy| < {limit:g} |σzz|, i.e. the ratio max(|σxx|, |σyy|) / |σzz| < {limit:g}"
+    ms, why = macro_or_reason(run, "sintering")
+    if ms is None:
+        part = (NOT_AVAILABLE, "end of sintering", why)
+    elif not finite(*ms["total"]):
+        part = (NOT_AVAILABLE, "end of sintering", "a normal stress component is missing")
+    else:
+        sxx, syy, szz = ms["total"]
+        ratio = max(abs(sxx), abs(syy)) / abs(szz) if szz != 0.0 else math.inf
+        part = (verdict(ratio < limit), "end of sintering", f"{components(AXES, ms['total'])}; ratio {ratio:.3g}")
+    return "At the end of sintering the radial stresses are much smaller than the axial", criterion, [part]
+
+
+def finding_residual_macro(run):
+    limit = 0.1e6
+    criterion = f"every component |σij| (xx, yy, zz, xy, xz, yz) < {num(mpa(limit))} MPa"
+    title = "After unloading every macro stress component is below 0.1 MPa"
+    problem = stage_problem(run, "unloading")
+    s = run.macro_tensor_at_end(run.stage("unloading")) if problem is None else None
+    if problem or s is None or not finite(*s):
+        why = problem or "a stress component is missing from summary.json and history.csv"
+        return title, criterion, [(NOT_AVAILABLE, "end of unloading", why)]
+    k = max(range(6), key=lambda j: abs(s[j]))
+    names = ("σxx", "σyy", "σzz", "σxy", "σxz", "σyz")
+    text = f"{components(names, s)}; largest |{names[k]}| = {num(mpa(abs(s[k])))} MPa"
+    return title, criterion, [(verdict(abs(s[k]) < limit), "end of unloading", text)]
+
+
+def phase_in_snapshot(run, snap, phase):
+    """The snapshot's material matching PHASE, or None."""
+    return next((m for m in snap.materials(run.materials) if same_material(m, phase)), None)
+
+
+def phase_signs(run, stage):
+    """(verdict, label, text) of NiAl mean hydrostatic > 0 and Al2O3 mean < 0 at the end of STAGE."""
+    label = f"end of {stage}"
+    problem = stage_problem(run, stage, need_snapshot=True)
+    if problem:
+        return NOT_AVAILABLE, label, problem
+    snap = run.snapshots[stage]
+    means = {}
+    for phase in ("NiAl", "Al2O3"):
+        m = phase_in_snapshot(run, snap, phase)
+        v = snap.hydrostatic_of(m) if m is not None else []
+        if len(v) == 0:
+            return NOT_AVAILABLE, label, f"no particle of {phase} with a hydrostatic stress in the snapshot of '{stage}'"
+        means[phase] = (float(np.mean(v)), len(v))
+    ok = means["NiAl"][0] > 0.0 and means["Al2O3"][0] < 0.0
+    text = "; ".join(f"{p} mean {num(mpa(mean))} MPa ({n} particles)" for p, (mean, n) in means.items())
+    return verdict(ok), label, text
+
+
+def finding_phase_signs(run):
+    criterion = "per-phase mean of the particle hydrostatic stress: NiAl > 0 (tensile), Al2O3 < 0 (compressive)"
+    return ("After cooling and after unloading NiAl is in tension and Al2O3 in compression", criterion,
+            [phase_signs(run, "cooling"), phase_signs(run, "unloading")])
+
+
+def finding_density(run):
+    lo, hi, final = 0.55, 0.68, 0.9
+    criterion = f"first history row within {lo:g}–{hi:g}; end of sintering > {final:g}"
+    parts = []
+    d0 = to_float(run.rows[0].get("relative_density")) if run.rows else math.nan
+    if not finite(d0):
+        parts.append((NOT_AVAILABLE, "first history row", "history.csv has no relative density"))
+    else:
+        parts.append((verdict(lo <= d0 <= hi), "first history row", f"relative density {d0:.4g}"))
+    problem = stage_problem(run, "sintering")
+    d = run.row_value(run.stage("sintering"), "relative_density") if problem is None else math.nan
+    if problem or not finite(d):
+        parts.append((NOT_AVAILABLE, "end of sintering", problem or "history.csv has no relative density"))
+    else:
+        parts.append((verdict(d > final), "end of sintering", f"relative density {d:.4g}"))
+    return "Relative density from about 0.6 to above 0.9 by the end of sintering", criterion, parts
+
+
+def size_effect(run, stage, label):
+    """(verdict, label, text): the smallest fifth by radius has the larger mean |σh|, and the particle of the
+    largest |σh| is in the smaller half by radius."""
+    problem = stage_problem(run, stage, need_snapshot=True) if stage else "the case has no stages"
+    if problem:
+        return NOT_AVAILABLE, label, problem
+    snap = run.snapshots[stage]
+    ok = np.isfinite(snap.radius) & np.isfinite(snap.hydrostatic)
+    r, h = snap.radius[ok], np.abs(snap.hydrostatic[ok])
+    if len(r) < 5:
+        return NOT_AVAILABLE, label, f"fewer than 5 particles with a radius and a hydrostatic stress in '{stage}'"
+    if float(np.min(r)) == float(np.max(r)):
+        return NOT_AVAILABLE, label, f"all particles of '{stage}' have the same radius"
+    order = np.argsort(r, kind="stable")
+    k = len(r) // 5
+    small, large = float(np.mean(h[order[:k]])), float(np.mean(h[order[-k:]]))
+    i = int(np.argmax(h))
+    median = float(np.median(r))
+    fifths_ok, half_ok = small > large, bool(r[i] <= median)
+    text = (f"mean |σh| of the smallest fifth ({k} particles, r ≤ {um(r[order[k - 1]])}) {num(mpa(small))} MPa, "
+            f"of the largest fifth (r ≥ {um(r[order[-k]])}) {num(mpa(large))} MPa: "
+            f"{'higher' if fifths_ok else 'not higher'}; largest |σh| {num(mpa(float(h[i])))} MPa at r = {um(r[i])} "
+            f"(median r {um(median)}; {pct(float(np.mean(r < r[i])))} of the particles are smaller): "
+            f"{'in' if half_ok else 'not in'} the smaller half")
+    return verdict(fifths_ok and half_ok), label, text
+
+
+def finding_small_particles(run):
+    last = run.stages[-1].name if run.stages else None
+    criterion = ("mean |σh| of the smallest-radius fifth > that of the largest-radius fifth, and the particle of "
+                 "the largest |σh| has a radius ≤ the median; at both moments")
+    parts = [size_effect(run, "sintering", "end of sintering")]
+    if last != "sintering":
+        parts.append(size_effect(run, last, f"end of the process ('{last}')" if last else "end of the process"))
+    return "The largest local stresses sit in the smallest particles", criterion, parts
+
+
+FINDINGS = (finding_isotropic_before_sintering, finding_axial_stress, finding_sintering_stress,
+            finding_radial_smaller, finding_residual_macro, finding_phase_signs, finding_density,
+            finding_small_particles)
+
+
+def findings_section(run):
+    rows, notes = [], []
+    for k, check in enumerate(FINDINGS, 1):
+        title, criterion, parts = check(run)
+        v = overall(parts)
+        measured = "; ".join(f"{label}: {text}" if len(parts) == 1 else f"{label} ({pv}): {text}"
+                             for pv, label, text in parts)
+        rows.append([str(k), title, measured, criterion, f"**{v}**"])
+        if v == NOT_MET:
+            notes.append(f"- {k}. {title}: NOT MET — see {WHY_DOC} for why.")
+    esc = lambda cell: cell.replace("|", "\\|")
+    return "\n".join(["## Findings of the paper, checked", "",
+                      "The findings of the paper's Section 3, each measured on this run. σ is the macroscopic (RVE) "
+                      "stress (summary.json, else the stage's last history.csv row), σh the particle hydrostatic "
+                      "stress (snapshots/<stage>/particles.csv); MPa, tension positive. The tolerances are fixed "
+                      "here, not fitted to the run. A finding is PASS when every moment it names meets the "
+                      "criterion, NOT MET when one does not, and NOT AVAILABLE when a moment is missing (the reason "
+                      "is given) and none fails.", "",
+                      md_table(["#", "finding", "ours", "criterion", "verdict"],
+                               [[esc(c) for c in r] for r in rows])] + ([""] + notes if notes else []))
+
+
 def particle_section(run):
     if not run.snapshots:
         return "## Particle hydrostatic stress per snapshot\n\nNo snapshot yet (snapshots/<stage>/particles.csv)."
@@ -874,7 +1171,7 @@ def make_report(folder):
              "1400 °C, 30 min. The paper's stages are loading, heating, sintering, cooling and unloading; values "
              "are taken at the end of the stages of those names, and \"end of the process\" is the end of the "
              "case's last stage.", "",
-             table2(run), "", table3(run), "", table4(run), "",
+             table2(run), "", table3(run), "", table4(run), "", findings_section(run), "",
              particle_section(run), "", neck_section(run), "", "## Plots", ""]
     for path, caption in plots.written:
         parts += [f"- {caption}: `{path}`", "", f"  ![{caption}]({path})", ""]
