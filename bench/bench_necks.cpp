@@ -2,7 +2,8 @@
 // FCC packing of NiAl spheres (12 contacts each, 0.5 % overlap), stepped at 293 K (frictional
 // Kelvin-Voigt + Mindlin contacts) and at 1673 K (every contact a Maxwell neck with the sintering
 // force, paper Table 1 data), and at 1000 K after sintering (cohesive bonds). Reports
-// particle-steps per second; the neck/frictional ratio of the times is the neck's cost.
+// particle-steps per second (on CPU time); the neck/frictional ratio of the times is the neck's
+// cost. "necks" counts the pairs in the neck or bond regime (neck_count()).
 //
 //     build/bench/bench_necks [--benchmark_filter=...]     (threads: OMP_NUM_THREADS)
 #include <benchmark/benchmark.h>
@@ -83,13 +84,26 @@ void run(benchmark::State& state, double temperature, bool cool_to_bonds) {
     }
     sdem::Simulation sim(c);
     const double dt = *c.simulation.time_step;
+    // "auto" mass scaling follows the contact stiffness, as a run does every 100 steps
+    // (engine/run.cpp): the bonds' shear springs 8 G* a are far stiffer than the fresh contacts,
+    // and at the Rayleigh factor alone the fixed step is unstable for them (the Gershgorin bound
+    // leaves out damping and the rotation of the shear spring, docs/design.md): the packing would
+    // fly apart within ~30 steps and the "bonds" would be measured as scattered frictional contacts.
+    sim.adapt_mass_scaling();
+    const int contacts = sim.contact_count();
     if (cool_to_bonds) {
         for (int k = 0; k < 100; ++k) sim.advance(dt);  // necks form
         sim.begin_stage(1, sim.time());
+        sim.adapt_mass_scaling();
     }
     for (int k = 0; k < 20; ++k) sim.advance(dt);  // warm up: regimes settled, list built
     for (auto _ : state) sim.advance(dt);
+    // Every contact of the packing must still be in the measured regime.
+    const int expected_necks = temperature > 1273.0 ? contacts : 0;
+    if (sim.contact_count() != contacts || sim.neck_count() != expected_necks)
+        state.SkipWithError("the packing did not stay in the measured regime");
     state.counters["particles"] = static_cast<double>(sim.particles().size());
+    state.counters["contacts"] = sim.contact_count();
     state.counters["necks"] = sim.neck_count();
     state.counters["particle_steps_per_s"] = benchmark::Counter(
         static_cast<double>(sim.particles().size()) * static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
