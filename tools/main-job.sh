@@ -1,12 +1,18 @@
 #!/usr/bin/env bash
-# The main job: install what is missing, build, run the study and write its results.
-# Results go to a new folder results/<case>-<date> each time (nothing is overwritten).
+# The main job: install what is missing, build, run the NiAl/Al2O3 hot-pressing study and write
+# its results, plots and report. Results go to a new folder results/<case>-<date> each time
+# (nothing is overwritten). `bash tools/main-job.sh CASE.toml` runs another case the same way.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 source tools/deps.sh
 sinterdem_install_missing
 sinterdem_build build
-CASE=${1:-examples/die_compaction.toml}
+CASE=${1:-examples/niAl_al2o3_hot_pressing.toml}
 OUT=results/$(basename "$CASE" .toml)-$(date +%Y%m%d-%H%M%S)
+# Passive waiting: two OpenMP threads on a machine that runs other work as well would otherwise
+# spin against each other; on an idle machine it costs little.
+export OMP_WAIT_POLICY=${OMP_WAIT_POLICY:-PASSIVE}
+start=$(date +%s)
 ./build/sinterdem run "$CASE" --out "$OUT"
-echo "results: $OUT"
+./build/sinterdem report "$OUT"
+echo "results: $OUT (report: $OUT/report.md; $(( $(date +%s) - start )) s)"
