@@ -193,21 +193,12 @@ TEST(Sintering, PressureAssistedPairFollowsTheInertiaFreeLaw) {
     EXPECT_LT(worst_force, 0.01) << "the punch force strayed from its target while the pair crept";
 }
 
-// An FCC cluster of 13 equal spheres (a centre of `centre_material` and its 12 NiAl neighbours),
-// sintered briefly at 1400 °C, cooled to 1000 K (below every onset: the necks become bonds) and
-// reheated to 1200 K, still below the onsets. With 36 bonds on 13 bodies (33 degrees of freedom)
-// the cluster is statically indeterminate: if the bond lengths do not all scale alike, the bonds
-// must take up the difference. Returns the largest change of a bond force during the reheating.
-double cluster_bond_force_change_on_reheating(const char* centre_material) {
-    sdem::Case c = rig::base_case(20.0);
-    c.stages.clear();
-    c.stages.push_back(rig::stage("sinter", 20.0, kT));
-    c.stages.push_back(rig::stage("cool", 40.0, kT));
-    c.stages.back().temperature_end = 1000.0;
-    c.stages.push_back(rig::stage("rest", 20.0, 1000.0));
-    c.stages.push_back(rig::stage("reheat", 40.0, 1000.0));
-    c.stages.back().temperature_end = 1200.0;
-    c.stages.push_back(rig::stage("rest again", 20.0, 1200.0));
+// NiAl and Al2O3 (Table 1 elasticity and expansion) with sintering NiAl-NiAl necks, NiAl-Al2O3
+// necks without the driving force (onset 1373 K) and Al2O3-Al2O3 contacts that do not sinter;
+// damping ratio 0.3, friction 0.3. The caller adds particles.
+sdem::Case two_phase_case(std::vector<sdem::StageConfig> stages, double time_step) {
+    sdem::Case c = rig::base_case();
+    c.stages = std::move(stages);
     c.materials.push_back(rig::material("NiAl", 5910.0, 183e9, 0.34));
     c.materials.back().thermal_expansion = 11.5e-6;
     c.materials.push_back(rig::material("Al2O3", 3970.0, 404e9, 0.232));
@@ -221,6 +212,44 @@ double cluster_bond_force_change_on_reheating(const char* centre_material) {
     c.interactions.push_back(like);
     c.interactions.push_back(mixed);
     c.interactions.push_back(rig::damping_ratio("Al2O3", "Al2O3", 0.3, 0.3));
+    c.simulation.mass_scaling = std::nullopt;
+    c.simulation.time_step = time_step;
+    return c;
+}
+
+// Runs every stage of the case at its given step, re-choosing the "auto" mass scaling every 100
+// steps as the runner does (it follows the stiffening bonds); after_step(sim) after each step,
+// after_stage(sim, stage) at each stage end.
+template <class AfterStep, class AfterStage>
+void run_stages(Simulation& sim, AfterStep&& after_step, AfterStage&& after_stage) {
+    rig::ThreadScope one(1);
+    const auto& c = sim.config();
+    const double dt = *c.simulation.time_step;
+    double t_end = 0.0;
+    for (std::size_t k = 0; k < c.stages.size(); ++k) {
+        sim.begin_stage(k, t_end);
+        t_end += c.stages[k].duration;
+        for (std::uint64_t step = 0; sim.time() < t_end - 1e-9; ++step) {
+            if (step % 100 == 0) sim.adapt_mass_scaling();
+            sim.advance(std::min(dt, t_end - sim.time()));
+            after_step(std::as_const(sim));
+        }
+        after_stage(std::as_const(sim), c.stages[k]);
+    }
+}
+
+// An FCC cluster of 13 equal spheres (a centre of `centre_material` and its 12 NiAl neighbours),
+// sintered briefly at 1400 °C, cooled to 1000 K (below every onset: the necks become bonds) and
+// reheated to 1200 K, still below the onsets. With 36 bonds on 13 bodies (33 degrees of freedom)
+// the cluster is statically indeterminate: if the bond lengths do not all scale alike, the bonds
+// must take up the difference. Returns the largest change of a bond force during the reheating.
+double cluster_bond_force_change_on_reheating(const char* centre_material) {
+    std::vector<sdem::StageConfig> stages{rig::stage("sinter", 20.0, kT), rig::stage("cool", 40.0, kT),
+                                          rig::stage("rest", 20.0, 1000.0), rig::stage("reheat", 40.0, 1000.0),
+                                          rig::stage("rest again", 20.0, 1200.0)};
+    stages[1].temperature_end = 1000.0;
+    stages[3].temperature_end = 1200.0;
+    sdem::Case c = two_phase_case(std::move(stages), 140.0 / 5e4);
     const double d = 2.0 * kR * (1.0 - 0.0025);  // a = 0.1 r at activation
     const double h = d / std::sqrt(2.0);
     c.particles.records.push_back(rig::particle(0, centre_material, {0, 0, 0}, kR));
@@ -231,23 +260,11 @@ double cluster_bond_force_change_on_reheating(const char* centre_material) {
             c.particles.records.push_back(rig::particle(id++, "NiAl", {a * h, 0, b * h}, kR));
             c.particles.records.push_back(rig::particle(id++, "NiAl", {0, a * h, b * h}, kR));
         }
-    c.simulation.mass_scaling = std::nullopt;
-    c.simulation.time_step = 140.0 / 5e4;
     Simulation sim(c);
-    rig::ThreadScope one(1);
-    const double dt = *c.simulation.time_step;
-    double t_end = 0.0;
     std::vector<double> before;
-    for (std::size_t k = 0; k < c.stages.size(); ++k) {
-        sim.begin_stage(k, t_end);
-        t_end += c.stages[k].duration;
-        // As the runner does: "auto" mass scaling follows the stiffening bonds.
-        for (std::uint64_t step = 0; sim.time() < t_end - 1e-9; ++step) {
-            if (step % 100 == 0) sim.adapt_mass_scaling();
-            sim.advance(std::min(dt, t_end - sim.time()));
-        }
-        if (c.stages[k].name == "rest") before = sim.pair_contacts().normal_elastic;
-    }
+    run_stages(sim, [](const Simulation&) {}, [&](const Simulation& s, const sdem::StageConfig& st) {
+        if (st.name == "rest") before = s.pair_contacts().normal_elastic;
+    });
     const auto& pc = sim.pair_contacts();
     EXPECT_EQ(sim.neighbor_builds(), 1u) << "the pair list was rebuilt: bond forces cannot be compared by index";
     int bonds = 0;
@@ -281,40 +298,21 @@ TEST(Sintering, FreeBondedNiAlAl2O3PairFollowsBothExpansionsWithoutForce) {
     // A bonded NiAl-Al2O3 pair (u_v frozen relative to r_i + r_j) cooled by 400 K and heated back:
     // a free pair is statically determinate, so the bond carries no force and the centre distance
     // is (r_NiAl(T) + r_Al2O3(T)) (1 - u_v / (r_i + r_j)) at every temperature.
-    sdem::Case c = rig::base_case(20.0);
-    c.stages.clear();
-    c.stages.push_back(rig::stage("sinter", 20.0, kT));
-    c.stages.push_back(rig::stage("cool", 60.0, kT));
-    c.stages.back().temperature_end = 1273.0;
-    c.stages.push_back(rig::stage("settle", 20.0, 1273.0));
-    c.materials.push_back(rig::material("NiAl", 5910.0, 183e9, 0.34));
-    c.materials.back().thermal_expansion = 11.5e-6;
-    c.materials.push_back(rig::material("Al2O3", 3970.0, 404e9, 0.232));
-    c.materials.back().thermal_expansion = 7.4e-6;
-    c.interactions.push_back(rig::damping_ratio("NiAl", "NiAl", 0.7));
-    auto mixed = rig::damping_ratio("NiAl", "Al2O3", 0.7, 0.3);
-    mixed.sintering = nial_sintering();
-    mixed.sintering->onset_temperature = 1373.0;
-    mixed.sintering->driving_force = false;
-    c.interactions.push_back(mixed);
-    c.interactions.push_back(rig::damping_ratio("Al2O3", "Al2O3", 0.7));
+    std::vector<sdem::StageConfig> stages{rig::stage("sinter", 20.0, kT), rig::stage("cool", 60.0, kT),
+                                          rig::stage("settle", 20.0, 1273.0)};
+    stages[1].temperature_end = 1273.0;
+    sdem::Case c = two_phase_case(std::move(stages), 100.0 / 4e4);
     const double r2 = 0.5 * kR;
     c.particles.records.push_back(rig::particle(1, "NiAl", {0, 0, 0}, kR));
     c.particles.records.push_back(rig::particle(2, "Al2O3", {(kR + r2) * (1.0 - 0.01), 0, 0}, r2));
-    c.simulation.mass_scaling = std::nullopt;
-    c.simulation.time_step = 100.0 / 4e4;
     Simulation sim(c);
-    rig::ThreadScope one(1);
-    const double dt = *c.simulation.time_step;
-    double t_end = 0.0, uv_rel = -1.0;
-    for (std::size_t k = 0; k < c.stages.size(); ++k) {
-        sim.begin_stage(k, t_end);
-        t_end += c.stages[k].duration;
-        while (sim.time() < t_end - 1e-9) {
-            sim.advance(std::min(dt, t_end - sim.time()));
-            if (uv_rel < 0 && sim.pair_contacts().state[0] == sdem::kBond) uv_rel = sim.pair_contacts().viscous_overlap[0];
-        }
-    }
+    double uv_rel = -1.0;
+    run_stages(
+        sim,
+        [&](const Simulation& s) {
+            if (uv_rel < 0 && s.pair_contacts().state[0] == sdem::kBond) uv_rel = s.pair_contacts().viscous_overlap[0];
+        },
+        [](const Simulation&, const sdem::StageConfig&) {});
     ASSERT_GT(uv_rel, 0.0) << "the neck never became a bond";
     const auto a = rig::state_of(sim, 1), b = rig::state_of(sim, 2);
     const double r_sum = a.radius + b.radius;
