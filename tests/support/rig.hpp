@@ -132,6 +132,39 @@ inline double sphere_mass(double density, double radius) {
     return density * 4.0 / 3.0 * sdem::kPi * radius * radius * radius;
 }
 
+// The paper's Table 1, one column per pair of [interaction.sintering] (onset temperatures are not
+// in the paper: 0 here; the callers that need one set it).
+inline sdem::SinteringConfig table1_nial_nial() {
+    sdem::SinteringConfig c;
+    c.atomic_volume = 1.20e-29;
+    c.diffusion_prefactor = 2.55e-5;
+    c.activation_enthalpy = 185e3;
+    c.grain_boundary_width = 0.5e-9;
+    c.dihedral_angle = 147.0;
+    c.surface_energy = 1.57;
+    return c;
+}
+inline sdem::SinteringConfig table1_alumina_alumina() {
+    sdem::SinteringConfig c;
+    c.atomic_volume = 8.47e-30;
+    c.diffusion_prefactor = 9.751;
+    c.activation_enthalpy = 389e3;
+    c.grain_boundary_width = 0.5e-9;
+    c.dihedral_angle = 127.0;
+    c.surface_energy = 1.28;
+    return c;
+}
+inline sdem::SinteringConfig table1_nial_alumina() {
+    sdem::SinteringConfig c;
+    c.atomic_volume = 9.01e-30;
+    c.diffusion_prefactor = 3e-2;
+    c.activation_enthalpy = 280e3;
+    c.grain_boundary_width = 0.5e-9;
+    c.dihedral_angle = 135.0;
+    c.driving_force = false;  // adhesive contact: no F_sint (paper Section 2.2)
+    return c;
+}
+
 // --- State access --------------------------------------------------------------------------
 
 struct ParticleState {

@@ -19,15 +19,10 @@ using sdem::Vec3;
 
 constexpr double kR = 5e-6;
 
-sdem::SinteringConfig nial_sintering() {
-    sdem::SinteringConfig s;
+sdem::SinteringConfig nial_sintering(double dihedral = 147.0) {
+    sdem::SinteringConfig s = rig::table1_nial_nial();
     s.onset_temperature = 1273.0;
-    s.atomic_volume = 1.20e-29;
-    s.diffusion_prefactor = 2.55e-5;
-    s.activation_enthalpy = 185e3;
-    s.grain_boundary_width = 0.5e-9;
-    s.dihedral_angle = 147.0;
-    s.surface_energy = 1.57;
+    s.dihedral_angle = dihedral;
     return s;
 }
 

@@ -12,6 +12,7 @@
 #include "sinterdem/contact/pair_parameters.hpp"
 #include "sinterdem/contact/sintering.hpp"
 #include "sinterdem/core/constants.hpp"
+#include "support/rig.hpp"
 
 namespace {
 
@@ -20,37 +21,9 @@ using sdem::kPi;
 constexpr double kCelsius = 273.15;
 constexpr double kInf = std::numeric_limits<double>::infinity();
 
-// Table 1 of the paper, one column per pair.
-sdem::SinteringConfig nial_nial() {
-    sdem::SinteringConfig c;
-    c.atomic_volume = 1.20e-29;
-    c.diffusion_prefactor = 2.55e-5;
-    c.activation_enthalpy = 185e3;
-    c.grain_boundary_width = 0.5e-9;
-    c.dihedral_angle = 147.0;
-    c.surface_energy = 1.57;
-    return c;
-}
-sdem::SinteringConfig alumina_alumina() {
-    sdem::SinteringConfig c;
-    c.atomic_volume = 8.47e-30;
-    c.diffusion_prefactor = 9.751;
-    c.activation_enthalpy = 389e3;
-    c.grain_boundary_width = 0.5e-9;
-    c.dihedral_angle = 127.0;
-    c.surface_energy = 1.28;
-    return c;
-}
-sdem::SinteringConfig nial_alumina() {
-    sdem::SinteringConfig c;
-    c.atomic_volume = 9.01e-30;
-    c.diffusion_prefactor = 3e-2;
-    c.activation_enthalpy = 280e3;
-    c.grain_boundary_width = 0.5e-9;
-    c.dihedral_angle = 135.0;
-    c.driving_force = false;  // adhesive contact: no F_sint (paper Section 2.2)
-    return c;
-}
+sdem::SinteringConfig nial_nial() { return rig::table1_nial_nial(); }
+sdem::SinteringConfig alumina_alumina() { return rig::table1_alumina_alumina(); }
+sdem::SinteringConfig nial_alumina() { return rig::table1_nial_alumina(); }
 
 // E* of NiAl–NiAl from Table 1 and Eq. 2 (103.5 GPa, design A.1).
 double e_star_nial() {
