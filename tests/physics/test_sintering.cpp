@@ -81,12 +81,13 @@ void run(Simulation& sim, double until, F&& f) {
 // grow from a1 to a2, by Simpson's rule on 2000 intervals.
 // With an external compressive force F on the pair the spring carries F_sint + F (paper Eq. 3:
 // F_M = F_sint + F in equilibrium), so the same integral holds with F_sint + F.
-double closed_form_time(double a1, double a2, double dihedral = 147.0, double external_force = 0.0) {
+// r_bar: the radius in Eq. 7 (R* = r/2 as printed; r_min = r with driving_force_radius = "min").
+double closed_form_time(double a1, double a2, double dihedral = 147.0, double external_force = 0.0,
+                        double r_bar = 0.5 * kR) {
     const sdem::SinteringConfig s = nial_sintering(dihedral);
     const double d = sdem::effective_diffusion(s, kT);
     auto rate_inv = [&](double a) {
-        return sdem::kPi * std::pow(a, 5) /
-               (8.0 * kR * d * (sdem::sintering_force(s, 0.5 * kR, a) + external_force));
+        return sdem::kPi * std::pow(a, 5) / (8.0 * kR * d * (sdem::sintering_force(s, r_bar, a) + external_force));
     };
     const int n = 2000;
     const double h = (a2 - a1) / n;
@@ -135,6 +136,27 @@ double closed_form_radius(double a1, double elapsed, double external_force = 0.0
         (closed_form_time(a1, mid, 147.0, external_force) < elapsed ? lo : hi) = mid;
     }
     return lo;
+}
+
+TEST(Sintering, MinimumRadiusInTheDrivingForceFollowsItsLaw) {
+    // driving_force_radius = "min" (the authors' code): r_bar = r_min = r for equal spheres, twice
+    // R*, so the first term of Eq. 7 doubles and the neck grows faster. Times from 0.15 r to 0.25 r
+    // against the law with r_bar = r, and clearly apart from the law with R*.
+    sdem::Case c = two_spheres(0.1 * kR, 200.0, std::nullopt);
+    c.interactions[0].sintering->driving_force_radius_min = true;
+    Simulation sim(c);
+    double t15 = -1.0, t25 = -1.0;
+    run(sim, 200.0, [&](const Simulation& s) {
+        const double a = neck_radius(s) / kR;
+        if (t15 < 0 && a >= 0.15) t15 = s.time();
+        if (t25 < 0 && a >= 0.25) t25 = s.time();
+    });
+    ASSERT_GT(t25, 0.0) << "the neck never reached 0.25 r";
+    const double law_min = closed_form_time(0.15 * kR, 0.25 * kR, 147.0, 0.0, kR);
+    const double law_star = closed_form_time(0.15 * kR, 0.25 * kR);
+    std::printf("0.15 r -> 0.25 r: DEM %.3f s, law with r_min %.3f s, with R* %.3f s\n", t25 - t15, law_min, law_star);
+    EXPECT_NEAR((t25 - t15) / law_min, 1.0, 0.02);
+    EXPECT_LT(law_min, 0.75 * law_star);
 }
 
 TEST(Sintering, PressureAssistedPairFollowsTheInertiaFreeLaw) {

@@ -518,6 +518,13 @@ TEST_F(CaseReader, WrongTypesAreRejected) {
                  "an integer >= 1");
     expect_error(replace(kCase, "driving_force = true", "driving_force = 1"), "driving_force", 
                  "interaction[0].sintering.driving_force", "true or false");
+    // driving_force_radius (added key): "effective" (R*, the default) or "min".
+    expect_error(replace(kCase, "driving_force = true", "driving_force = true\ndriving_force_radius = \"rmin\""),
+                 "driving_force_radius", "interaction[0].sintering.driving_force_radius", "\"effective\"");
+    EXPECT_FALSE(parse(kCase).interactions[0].sintering->driving_force_radius_min);
+    EXPECT_TRUE(parse(replace(kCase, "driving_force = true", "driving_force = true\ndriving_force_radius = \"min\""))
+                    .interactions[0]
+                    .sintering->driving_force_radius_min);
 }
 
 // ---------------------------------------------------------------------------------------------

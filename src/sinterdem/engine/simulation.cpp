@@ -545,7 +545,8 @@ void Simulation::compute_forces() {
             } else if (state == kNeck) {
                 const SinteringConfig& sc = *sintering_[pair];
                 const double d_eff = d_eff_[pair];
-                const NeckPair np{pp.e_star, r_star, r_star, std::min(ri, rj), d_eff};
+                const NeckPair np{pp.e_star, r_star, sc.driving_force_radius_min ? std::min(ri, rj) : r_star, std::min(ri, rj),
+                                  d_eff};
                 const NeckStep step =
                     advance_neck(sc, np, u, dt, {pc_.viscous_overlap[k] * rsum, pc_.neck_radius[k] * rsum});
                 pc_.viscous_overlap[k] = step.state.viscous_overlap / rsum;

@@ -49,6 +49,9 @@ struct SinteringConfig {
     double dihedral_angle = 0.0;         // degrees, (0, 180]
     double surface_energy = 0.0;         // J/m^2 (may be absent when driving_force = false)
     bool driving_force = true;
+    // Radius r̄ in Eq. 7: false = R* as printed in the paper, true = r_min as in the authors' code
+    // (added key driving_force_radius = "effective" | "min").
+    bool driving_force_radius_min = false;
 };
 
 struct InteractionConfig {

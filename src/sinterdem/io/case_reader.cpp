@@ -781,7 +781,8 @@ void Parser::interactions(const Section& root) {
 
 SinteringConfig Parser::sintering(const Section& s) {
     check_keys(s, {"onset_temperature", "atomic_volume", "diffusion_prefactor", "activation_enthalpy",
-                   "grain_boundary_width", "dihedral_angle", "surface_energy", "driving_force"},
+                   "grain_boundary_width", "dihedral_angle", "surface_energy", "driving_force",
+                   "driving_force_radius"},
                "[interaction.sintering]");
     SinteringConfig sc;
     sc.onset_temperature = req_number(s, "onset_temperature", positive_finite, "a finite number > 0 (K)");
@@ -792,6 +793,7 @@ SinteringConfig Parser::sintering(const Section& s) {
     sc.dihedral_angle = req_number(s, "dihedral_angle", [](double v) { return v > 0.0 && v <= 180.0; },
                                    "a number in (0, 180] (degrees)");
     if (auto v = boolean(s, "driving_force", "true or false")) sc.driving_force = *v;
+    if (auto v = choice(s, "driving_force_radius", false, {"effective", "min"})) sc.driving_force_radius_min = *v == 1;
     // Without a driving force only the neck kinetics are used, so gamma_s may be left out.
     if (auto v = number(s, "surface_energy", sc.driving_force, positive_finite,
                         "a finite number > 0 (J/m^2; required while driving_force = true)"))

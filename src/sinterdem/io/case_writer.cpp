@@ -129,6 +129,7 @@ toml::table sintering_table(const SinteringConfig& s) {
     // Absent is read back as 0, which only a case without driving force may have.
     if (s.driving_force || s.surface_energy != 0.0) t.insert("surface_energy", s.surface_energy);
     t.insert("driving_force", s.driving_force);
+    t.insert("driving_force_radius", s.driving_force_radius_min ? "min" : "effective");
     return t;
 }
 
