@@ -247,7 +247,10 @@ TEST(SinteringMaxwell, BackwardEulerSolvesItsEquationForAnyViscosity) {
             // The root lies between u_v^n and u: the spring is never overstretched.
             EXPECT_GE((s.viscous_overlap - uv_old) * du, 0.0);
             EXPECT_GE((u - s.viscous_overlap) * du, 0.0);
-            EXPECT_EQ(s.force, sdem::signed_hertz(e, r, u - s.viscous_overlap));
+            // F_M is that of the solved elastic part: on the Hertz curve of the stored u − u_v to
+            // the round-off of u (and a few ulps of its own).
+            EXPECT_NEAR(s.force, sdem::signed_hertz(e, r, u - s.viscous_overlap),
+                        k_x * ulp + 8.0 * std::numeric_limits<double>::epsilon() * std::abs(s.force));
             EXPECT_NEAR(s.viscous_rate, (s.viscous_overlap - uv_old) / dt,
                         1e-9 * std::abs(du) / dt + std::abs(g) / eta + ulp / dt);
             if (ratio < 1e-6) {

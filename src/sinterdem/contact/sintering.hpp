@@ -22,7 +22,12 @@
 //   Time integration, default: implicit backward Euler on u_v (design B.2): for given u^{n+1}
 //   solve  g(u_v) = F_H(u^{n+1} − u_v) − η (u_v − u_v^n)/dt = 0.  g is strictly decreasing and
 //   the root lies between u_v^n and u^{n+1}; it is unconditionally stable, does not ring when
-//   dt ≫ η/k, and keeps F_M exactly on the Hertz curve of u − u_v.
+//   dt ≫ η/k, and keeps F_M on the Hertz curve of u − u_v (to round-off; exactly for a frozen
+//   dashpot and at the switch to equilibrium below).
+//   In dimensionless form, with D = |u^{n+1} − u_v^n| and the elastic part x = D / s^2:
+//     s^3 − s = β,   β = 4/3 E* sqrt(R* D) dt / η  (spring over dashpot),   s >= 1,
+//   and the viscous increment is D − x = β D / s^3 (maxwell_root and maxwell_root_reciprocal
+//   solve it; one Newton step without iterating for the nearly frozen dashpots, β <= 1/8).
 //   For comparison, the Kratos trapezoidal (Crank–Nicolson) update of dF/dt = k (du/dt − F/η)
 //   (design A.2 item 3): incremental in F, its amplification factor (1 − r/2)/(1 + r/2),
 //   r = k dt/η, tends to −1 for dt ≫ η/k, so it rings on small necks (design E.7).
@@ -34,12 +39,17 @@
 // Tangential force of a bond after sintering (design B.2, B.7): incremental linear spring
 //   k_t = 8 G* a, no slip: F_t^{n+1} = F_t^n + k_t v_t dt.
 //
+// Per pair of materials the constants of these laws (the trigonometric factors of Eqs. 7–8 and
+// π/(8 D_eff) of Eq. 4) are evaluated once (NeckLaw, make_neck_law); the per-contact laws take them.
+//
 // Sign convention (docs/sign-conventions.md): overlap u > 0 in contact, du/dt > 0 approaching;
 // normal forces > 0 repulsive, except F_sint which is reported > 0 attractive (it enters the
 // total with a minus sign); u_v > 0 is viscous approach. v_t is the tangential velocity of j
 // relative to i at the contact point; returned tangential forces act on i (on j: the negative).
 #pragma once
 
+#include <algorithm>
+#include <cmath>
 #include <limits>
 
 #include "sinterdem/core/vec3.hpp"
@@ -58,25 +68,54 @@ inline constexpr double kNeckFloorFraction = 1e-3;
 // underflows to 0 at low T, which makes η infinite: the neck is frozen.
 double effective_diffusion(const SinteringConfig& cfg, double temperature);
 
+// Constants of the neck laws of one pair of materials at one temperature, shared by all its
+// contacts: make_neck_law(cfg, d_eff). Only π/(8 D_eff) depends on the temperature.
+struct NeckLaw {
+    double sin_half = 0.0;            // sin(Ψ/2): a_max = r_min sin(Ψ/2) (Eq. 8), a-term of Eq. 7
+    double one_minus_cos_half = 0.0;  // 1 − cos(Ψ/2): r̄-term of Eq. 7
+    double pi_gamma = 0.0;            // π γ_s [J/m^2] of Eq. 7; 0 when driving_force is false
+    double d_eff = 0.0;               // D_eff [m^5/(N s)] (Eqs. 5–6)
+    double viscosity_factor = std::numeric_limits<double>::infinity();  // π/(8 D_eff) [N s/m^5]; +inf if D_eff == 0
+};
+
+// Ψ/2 [rad], Ψ read in degrees.
+double half_dihedral_angle(const SinteringConfig& cfg);
+NeckLaw make_neck_law(const SinteringConfig& cfg, double d_eff);
+
 // η = π a^4 / (8 D_eff) [N s/m] (Eq. 4); +inf when D_eff == 0.
+inline double neck_viscosity(const NeckLaw& law, double a) {
+    const double a2 = a * a;
+    return law.viscosity_factor * a2 * a2;
+}
 double neck_viscosity(double a, double d_eff);
 
 // F_sint = π γ_s [4 r̄ (1 − cos Ψ/2) + a sin Ψ/2] [N], > 0 attractive (Eq. 7);
 // 0 when cfg.driving_force is false.
+inline double sintering_force(const NeckLaw& law, double r_bar, double a) {
+    return law.pi_gamma * (4.0 * r_bar * law.one_minus_cos_half + a * law.sin_half);
+}
 double sintering_force(const SinteringConfig& cfg, double r_bar, double a);
 
 // a_max = r_min sin(Ψ/2) [m] (Eq. 8).
+inline double max_neck_radius(const NeckLaw& law, double r_min) { return r_min * law.sin_half; }
 double max_neck_radius(const SinteringConfig& cfg, double r_min);
 
 // a = sqrt(4 R* u) [m] (Coble / Bouvard–McMeeking, design B.1); 0 for u <= 0.
-double neck_radius_from_overlap(double r_star, double u);
+inline double neck_radius_from_overlap(double r_star, double u) {
+    return u > 0.0 ? std::sqrt(4.0 * r_star * u) : 0.0;
+}
 
 // --- Signed Hertz spring ---------------------------------------------------------------------
 
-// F_H(x) = 4/3 E* sqrt(R*) sgn(x) |x|^{3/2} [N]; x = u − u_v is the elastic overlap.
-double signed_hertz(double e_star, double r_star, double x);
+// F_H(x) = 4/3 E* sqrt(R*) sgn(x) |x|^{3/2} = 4/3 E* sqrt(R* |x|) x [N]; x = u − u_v is the
+// elastic overlap.
+inline double signed_hertz(double e_star, double r_star, double x) {
+    return 4.0 / 3.0 * e_star * std::sqrt(r_star * std::abs(x)) * x;
+}
 // dF_H/dx = 2 E* sqrt(R* |x|) [N/m].
-double signed_hertz_stiffness(double e_star, double r_star, double x);
+inline double signed_hertz_stiffness(double e_star, double r_star, double x) {
+    return 2.0 * e_star * std::sqrt(r_star * std::abs(x));
+}
 
 // --- Maxwell element (Hertz spring in series with the dashpot η) -----------------------------
 
@@ -88,13 +127,96 @@ struct MaxwellStep {
     double algorithmic_stiffness = 0.0;  // dF_M^{n+1}/du^{n+1} of the update [N/m]
 };
 
-// Backward Euler (default, design B.2). Solves g(u_v) = 0 (see top) by Newton on
-// z = sqrt|u − u_v| from the side where it converges monotonically, to machine precision.
+// Root s >= 1 of s^3 − s = β for β >= 0 (the backward-Euler Maxwell step in dimensionless form,
+// see top), to round-off. Start within 3e-4: the Padé [3/3] approximant p(β)/q(β) of the series
+// s = 1 + β/2 − 3β^2/8 + β^3/2 − ... about β = 0 for β <= 1 (it lies below the root), and the
+// expansion s = t + 1/(3t) − 1/(81 t^5) + 1/(243 t^7), t = β^{1/3}, above. Then Newton on
+// h(s) = s^3 − s − β, convex with h' >= 2 on s >= 1: from the start it lands on or above the
+// root and descends onto it. Its relative error after a step is at most 1.5 times the square of
+// the one before (h''/(2h') <= 1.5/s), so a step below 2^-27 s leaves less than 2^-53: one step
+// for β below about 0.1, two to three near β = 1.
+inline double maxwell_root(double beta) {
+    double s;
+    if (beta <= 1.0) {
+        s = (21440.0 + beta * (82096.0 + beta * (86232.0 + beta * 20983.0))) /
+            (21440.0 + beta * (71376.0 + beta * (58584.0 + beta * 7737.0)));
+    } else {
+        const double t = std::cbrt(beta), w = 1.0 / t, w2 = w * w;
+        s = t + w * (1.0 / 3.0 + w2 * w2 * (-1.0 / 81.0 + w2 * (1.0 / 243.0)));
+    }
+    for (int it = 0; it < 16; ++it) {
+        const double s2 = s * s;
+        const double step = (s2 * s - s - beta) / (3.0 * s2 - 1.0);
+        s -= step;
+        if (!(std::abs(step) > 0x1p-27 * s)) break;
+    }
+    return s;
+}
+
+// y = 1/s for the root s of maxwell_root, i.e. the root in (0, 1] of g(y) = β y^3 + y^2 − 1.
+// For β <= 1/8 (nearly frozen dashpots) without iterating: the Padé start y0 = q/p lies above y
+// within 7.5e-9 < 2^-27, and g is convex and increasing, so one Newton step from it,
+//   y = q/p − (β q^3 + p q^2 − p^3) / (p q (3 β q + 2 p)),
+// leaves a relative error below the square of that (g''/(2 g') <= 1/y), under 2^-53. In one
+// division: y = (q^2 t − r) / (p q t), t = 3 β q + 2 p, r = β q^3 + p q^2 − p^3 = g(q/p) p^3,
+// with p − q evaluated as its own polynomial (no cancellation in it).
+inline double maxwell_root_reciprocal(double beta) {
+    if (!(beta <= 0.125)) return 1.0 / maxwell_root(beta);
+    const double p = 21440.0 + beta * (82096.0 + beta * (86232.0 + beta * 20983.0));
+    const double q = 21440.0 + beta * (71376.0 + beta * (58584.0 + beta * 7737.0));
+    const double p_minus_q = beta * (10720.0 + beta * (27648.0 + beta * 13246.0));
+    const double t = 3.0 * beta * q + 2.0 * p;
+    const double r = beta * (q * q) * q - p * p_minus_q * (p + q);
+    return ((q * q) * t - r) / (p * q * t);
+}
+
+// Backward Euler (default, design B.2). Solves g(u_v) = 0 (see top) as s^3 − s = β
+// (maxwell_root_reciprocal), to round-off; of the two parts of the trial overlap, u_v^{n+1}
+// keeps the smaller one exact (u_v^n plus the viscous increment, or u minus the elastic part).
+// F_M and the stiffness are those of the solved elastic part x, sqrt(R* x) = sqrt(R* D) / s
+// without a second root: equal to F_H(u − u_v^{n+1}) to round-off of u (exactly when the dashpot
+// does not move or takes everything).
 // eta may be +inf (frozen: u_v = u_v^n) or 0 (no resistance: u_v = u, F = 0); dt <= 0 freezes.
-// viscous_rate = F_M/η, equal to (u_v^{n+1} − u_v^n)/dt to round-off;
-// algorithmic_stiffness = k c/(k + c) with c = η/dt (spring and dashpot in series).
-MaxwellStep maxwell_backward_euler(double e_star, double r_star, double eta, double u, double viscous_overlap,
-                                   double dt);
+// viscous_rate = F_M/η, equal to (u_v^{n+1} − u_v^n)/dt to round-off (and (u − u_v^n)/dt without
+// resistance); algorithmic_stiffness = k c/(k + c) with c = η/dt (spring and dashpot in series).
+inline MaxwellStep maxwell_backward_euler(double e_star, double r_star, double eta, double u, double viscous_overlap,
+                                          double dt) {
+    constexpr double kInf = std::numeric_limits<double>::infinity();
+    MaxwellStep s;
+    const double trial = u - viscous_overlap;  // elastic overlap if the dashpot did not move
+    const double d = std::abs(trial);
+    const double inv_eta = 1.0 / eta;  // 0 for a frozen dashpot
+    // Spring over dashpot, 4/3 E* sqrt(R* D) dt / η: 0 when frozen (η = +inf, dt <= 0, no trial
+    // overlap, or below the doubles), +inf without resistance (η = 0, or above the doubles).
+    double beta = 0.0;
+    const double root_d = std::sqrt(r_star * d);
+    if (dt > 0.0 && d > 0.0) beta = eta > 0.0 ? 4.0 / 3.0 * e_star * root_d * dt * inv_eta : kInf;
+    const bool inviscid = !(beta < kInf);
+    if (!(beta > 0.0) || inviscid) {
+        s.viscous_overlap = inviscid ? u : viscous_overlap;
+        const double x = u - s.viscous_overlap;
+        s.force = signed_hertz(e_star, r_star, x);
+        s.stiffness = signed_hertz_stiffness(e_star, r_star, x);
+    } else {
+        const double y = maxwell_root_reciprocal(beta);
+        const double x = d * y * y;  // elastic part
+        const double w = beta * x * y;  // viscous increment, β D / s^3
+        const double sign = trial > 0.0 ? 1.0 : -1.0;
+        // A nearly frozen dashpot keeps u_v^n to the last bit, a nearly free one u − u_v = x.
+        s.viscous_overlap = w < x ? viscous_overlap + sign * w : u - sign * x;
+        const double root_x = root_d * y;  // sqrt(R* x)
+        s.force = 4.0 / 3.0 * e_star * root_x * (sign * x);
+        s.stiffness = 2.0 * e_star * root_x;
+    }
+    s.viscous_rate = inviscid ? trial / dt : s.force * inv_eta;
+    const double c = dt > 0.0 ? eta / dt : kInf;  // dashpot "stiffness" over the step
+    if (c == kInf) {
+        s.algorithmic_stiffness = s.stiffness;
+    } else if (c > 0.0) {
+        s.algorithmic_stiffness = s.stiffness * c / (s.stiffness + c);
+    }
+    return s;
+}
 
 // Crank–Nicolson, the Kratos update (design A.2 item 3), for comparison only. The force is the
 // element's own history (it drifts off F_H(u − u_v)); k is the tangent at the old elastic
@@ -109,28 +231,38 @@ MaxwellStep maxwell_crank_nicolson(double e_star, double r_star, double eta, dou
 // --- Tangential laws -------------------------------------------------------------------------
 
 // c_t = η_t π a^2 (2R*)^2 / (8 D_eff) [N s/m] (+inf when D_eff == 0).
+inline double viscous_tangential_coefficient(const NeckLaw& law, double eta_t, double a, double r_star) {
+    const double d = 2.0 * r_star;
+    return eta_t * law.viscosity_factor * (a * a) * (d * d);
+}
 double viscous_tangential_coefficient(double eta_t, double a, double r_star, double d_eff);
 // F_t = c_t v_t on i, along the motion of j relative to i (no history).
 Vec3 viscous_tangential_force(double eta_t, double a, double r_star, double d_eff, const Vec3& v_t);
 
 // k_t = 8 G* a [N/m] of a bond, a the frozen neck radius.
-double bonded_tangential_stiffness(double g_star, double a);
+inline double bonded_tangential_stiffness(double g_star, double a) { return 8.0 * g_star * a; }
 // Incremental no-slip spring: force_history += k_t v_t dt, returned (force on i). The history
 // is the tangential force itself, so a change of a never makes it jump; the caller rotates it
 // into the current tangent plane (rotate_history_into_plane) before the call and chooses its
 // value at bonding (0, or the last friction force for continuity).
-Vec3 bonded_tangential_force(double g_star, double a, const Vec3& v_t, double dt, Vec3& force_history);
+inline Vec3 bonded_tangential_force(double g_star, double a, const Vec3& v_t, double dt, Vec3& force_history) {
+    force_history += (bonded_tangential_stiffness(g_star, a) * dt) * v_t;
+    return force_history;
+}
 
 // Shear of a sintering neck: the Bouvard–McMeeking dashpot c_t (above) in series with the
 // neck's elastic shear spring k_t = 8 G* a (a Maxwell element in shear), integrated by backward
 // Euler on the tangential force F (the history):
-//   dF/dt = k_t v_t - (k_t / c_t) F   =>   F^{n+1} = (F^n + k_t v_t dt) / (1 + k_t dt / c_t).
+//   dF/dt = k_t v_t - (k_t / c_t) F   =>   F^{n+1} = (F^n + k_t v_t dt) c_t / (c_t + k_t dt).
 // For c_t -> 0 it is the viscous law F = c_t v_t; for the very viscous necks of cool or ceramic
 // contacts it is the elastic bond. Unlike the bare dashpot (stable only for dt < 2 m*/c_t, which
 // for Al2O3 necks is far below the elastic step) it is stable at the step the springs allow.
+// c_t = +inf is the elastic bond, c_t = 0 no shear force.
 inline Vec3 neck_tangential_force(double k_t, double c_t, const Vec3& v_t, double dt, Vec3& force_history) {
-    const double relax = c_t > 0.0 ? 1.0 + k_t * dt / c_t : std::numeric_limits<double>::infinity();
-    force_history = (1.0 / relax) * (force_history + (k_t * dt) * v_t);
+    const double keep = !(c_t > 0.0)                              ? 0.0
+                        : c_t == std::numeric_limits<double>::infinity() ? 1.0
+                                                                         : c_t / (c_t + k_t * dt);
+    force_history = keep * (force_history + (k_t * dt) * v_t);
     return force_history;
 }
 
@@ -172,20 +304,6 @@ struct NeckStep {
     bool equilibrium = false;            // a has reached a_max: flow stopped, F_sint = 0
 };
 
-// Advances one sintering neck from t^n to t^{n+1} = t^n + dt, given the total overlap u = u^{n+1}:
-//   1. if state.neck_radius >= a_max already: the cohesive bond, u_v frozen, F_sint = 0;
-//   2. a = min(max(state.neck_radius, sqrt(4 R* u), a_floor), a_max) (implicit in a);
-//   3. backward-Euler Maxwell step with η(a);
-//   4. F_sint(a), or 0 if a reached a_max in this step (equilibrium = true from now on).
-// With u^{n+1} unchanged, the call after the switch returns the same F_M as the switching step.
-// The test a >= a_max uses the r_min of each call: if thermal expansion later raises a_max above
-// the stored a, sintering resumes; the caller keeps its own flag if that is unwanted.
-NeckStep advance_neck(const SinteringConfig& cfg, const NeckPair& pair, double u, double dt,
-                      const NeckState& state);
-// Same, with the pair built by make_neck_pair(cfg, e_star, temperature, r_star, r_min).
-NeckStep advance_neck(const SinteringConfig& cfg, double e_star, double temperature, double r_star,
-                      double r_min, double u, double dt, const NeckState& state);
-
 // --- Cohesive bond after sintering -----------------------------------------------------------
 
 struct BondNormalForce {
@@ -195,6 +313,66 @@ struct BondNormalForce {
 
 // Normal force of a bonded contact below the onset temperature (design B.7): Hertz on the elastic
 // overlap about the frozen viscous overlap, tension allowed; no failure criterion here.
-BondNormalForce cohesive_bond_normal(double e_star, double r_star, double u, double viscous_overlap);
+// Equal to signed_hertz and signed_hertz_stiffness of u − u_v, with one square root.
+inline BondNormalForce cohesive_bond_normal(double e_star, double r_star, double u, double viscous_overlap) {
+    const double x = u - viscous_overlap;
+    const double root = std::sqrt(r_star * std::abs(x));
+    return {4.0 / 3.0 * e_star * root * x, 2.0 * e_star * root};
+}
+
+// Advances one sintering neck from t^n to t^{n+1} = t^n + dt, given the total overlap u = u^{n+1}:
+//   1. if state.neck_radius >= a_max already: the cohesive bond, u_v frozen, F_sint = 0;
+//   2. a = min(max(state.neck_radius, sqrt(4 R* u), a_floor), a_max) (implicit in a);
+//   3. backward-Euler Maxwell step with η(a);
+//   4. F_sint(a), or 0 if a reached a_max in this step (equilibrium = true from now on).
+// With u^{n+1} unchanged, the call after the switch returns the same F_M as the switching step.
+// The test a >= a_max uses the r_min of each call: if thermal expansion later raises a_max above
+// the stored a, sintering resumes; the caller keeps its own flag if that is unwanted.
+// LAW = make_neck_law(cfg, pair.d_eff) (pair.d_eff itself is not read here).
+inline NeckStep advance_neck(const NeckLaw& law, const NeckPair& pair, double u, double dt, const NeckState& state) {
+    NeckStep out;
+    const double a_max = max_neck_radius(law, pair.r_min);
+    if (state.neck_radius >= a_max) {
+        // Equilibrium neck: the bond of cooling, with the same F_H(u − u_v) as the last flow step.
+        const BondNormalForce b = cohesive_bond_normal(pair.e_star, pair.r_star, u, state.viscous_overlap);
+        out.force = {b.force, 0.0, b.force};
+        out.state = state;
+        out.viscosity = std::numeric_limits<double>::infinity();
+        out.stiffness = b.stiffness;
+        out.algorithmic_stiffness = b.stiffness;
+        out.equilibrium = true;
+        return out;
+    }
+    // max(a^n, sqrt(4 R* u)) without the root while the neck does not grow: a root of at most
+    // fl(a^2) is at most a (sqrt(fl(a^2)) == a for doubles).
+    double a = state.neck_radius;
+    const double a_of_u = 4.0 * pair.r_star * u;  // a(u)^2
+    if (a_of_u > a * a) a = std::sqrt(a_of_u);
+    a = std::max(a, kNeckFloorFraction * pair.r_min);
+    out.equilibrium = a >= a_max;
+    if (out.equilibrium) a = a_max;
+    out.viscosity = neck_viscosity(law, a);
+    MaxwellStep m = maxwell_backward_euler(pair.e_star, pair.r_star, out.viscosity, u, state.viscous_overlap, dt);
+    if (out.equilibrium) {
+        // The switching step already carries the bond's F_H(u − u_v), so F_M does not move at all
+        // when the next call (the bond) sees the same overlap.
+        const BondNormalForce b = cohesive_bond_normal(pair.e_star, pair.r_star, u, m.viscous_overlap);
+        m.force = b.force;
+        m.stiffness = b.stiffness;
+    }
+    const double f_sint = out.equilibrium ? 0.0 : sintering_force(law, pair.r_bar, a);
+    out.force = {m.force, f_sint, m.force - f_sint};
+    out.state = {m.viscous_overlap, a};
+    out.viscous_rate = m.viscous_rate;
+    out.stiffness = m.stiffness;
+    out.algorithmic_stiffness = m.algorithmic_stiffness;
+    return out;
+}
+// Same with the law of cfg at pair.d_eff.
+NeckStep advance_neck(const SinteringConfig& cfg, const NeckPair& pair, double u, double dt,
+                      const NeckState& state);
+// Same, with the pair built by make_neck_pair(cfg, e_star, temperature, r_star, r_min).
+NeckStep advance_neck(const SinteringConfig& cfg, double e_star, double temperature, double r_star,
+                      double r_min, double u, double dt, const NeckState& state);
 
 }  // namespace sdem

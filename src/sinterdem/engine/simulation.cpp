@@ -95,11 +95,15 @@ Simulation::Simulation(const Case& c) : case_(c) {
     sintering_.assign(std::size_t(nm_) * nm_, nullptr);
     sintering_active_.assign(std::size_t(nm_) * nm_, 0);
     d_eff_.assign(std::size_t(nm_) * nm_, 0.0);
+    neck_laws_.assign(std::size_t(nm_) * nm_, NeckLaw{});
     for (int a = 0; a < nm_; ++a)
         for (int b = 0; b < nm_; ++b)
             if (const auto* ic = find_interaction(case_, mats[a].name, mats[b].name)) {
                 pair_params_[std::size_t(a) * nm_ + b] = make_params(mats[a], mats[b], *ic);
-                if (ic->sintering) sintering_[std::size_t(a) * nm_ + b] = &*ic->sintering;
+                if (ic->sintering) {
+                    sintering_[std::size_t(a) * nm_ + b] = &*ic->sintering;
+                    neck_laws_[std::size_t(a) * nm_ + b] = make_neck_law(*ic->sintering, 0.0);
+                }
             }
 
     // Periodic box.
@@ -487,6 +491,11 @@ void Simulation::compute_forces() {
     const Vec3* shift = shifts_.data();
     const PairParameters* params = pair_params_.data();
     const int nm = nm_;
+    // The constants of the neck laws per pair of materials follow D_eff, which changes with the
+    // temperature (update_temperature) and is also restored from a checkpoint.
+    for (std::size_t k = 0; k < sintering_.size(); ++k)
+        if (sintering_[k] && neck_laws_[k].d_eff != d_eff_[k]) neck_laws_[k] = make_neck_law(*sintering_[k], d_eff_[k]);
+    const NeckLaw* neck_law = neck_laws_.data();
 
     // Pass 1: pair contacts; the i-side goes straight into particle i.
 #pragma omp parallel for schedule(dynamic, 128) if (n >= kParallelMin)
@@ -519,7 +528,8 @@ void Simulation::compute_forces() {
             const Vec3 vrel = v[j] - vi - cross(di * wi + dj * w[j], nrm);
             const double vn = dot(vrel, nrm);
             const Vec3 vt = vrel - vn * nrm;
-            const double r_star = ri * rj / rsum;
+            const double inv_rsum = 1.0 / rsum;
+            const double r_star = ri * rj * inv_rsum;
             const double m_star = 1.0 / (inv_mi + inv_m[j]);
             const std::size_t pair = std::size_t(mat[i]) * nm + mat[j];
             const PairParameters& pp = row[mat[j]];
@@ -544,13 +554,15 @@ void Simulation::compute_forces() {
                 fn_elastic = fn.elastic;
             } else if (state == kNeck) {
                 const SinteringConfig& sc = *sintering_[pair];
-                const double d_eff = d_eff_[pair];
+                const NeckLaw& law = neck_law[pair];
+                const double d_eff = law.d_eff;
                 const NeckPair np{pp.e_star, r_star, sc.driving_force_radius_min ? std::min(ri, rj) : r_star, std::min(ri, rj),
                                   d_eff};
-                const NeckStep step =
-                    advance_neck(sc, np, u, dt, {pc_.viscous_overlap[k] * rsum, pc_.neck_radius[k] * rsum});
-                pc_.viscous_overlap[k] = step.state.viscous_overlap / rsum;
-                pc_.neck_radius[k] = step.state.neck_radius / rsum;
+                const NeckState old{pc_.viscous_overlap[k] * rsum, pc_.neck_radius[k] * rsum};
+                const NeckStep step = advance_neck(law, np, u, dt, old);
+                pc_.viscous_overlap[k] = step.state.viscous_overlap * inv_rsum;
+                // A neck that did not grow keeps its stored radius to the bit.
+                if (step.state.neck_radius != old.neck_radius) pc_.neck_radius[k] = step.state.neck_radius * inv_rsum;
                 // Numerical dashpot on the spring branch only (design B.2): c_n (du/dt - du_v/dt).
                 const double c_n = 2.0 * pp.damping_ratio * std::sqrt(m_star * step.stiffness);
                 fn_elastic = step.force.maxwell;
@@ -558,8 +570,8 @@ void Simulation::compute_forces() {
                 fn_total = step.force.total + c_n * (-vn - step.viscous_rate);
                 const double a = step.state.neck_radius;
                 ft = neck_tangential_force(bonded_tangential_stiffness(pp.g_star, a),
-                                           viscous_tangential_coefficient(kDefaultTangentialViscosityRatio, a,
-                                                                          r_star, d_eff),
+                                           viscous_tangential_coefficient(law, kDefaultTangentialViscosityRatio, a,
+                                                                          r_star),
                                            vt, dt, hist);
             } else {
                 const BondNormalForce b = cohesive_bond_normal(pp.e_star, r_star, u, pc_.viscous_overlap[k] * rsum);

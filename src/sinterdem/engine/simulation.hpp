@@ -22,6 +22,7 @@
 #include <vector>
 
 #include "sinterdem/contact/pair_parameters.hpp"
+#include "sinterdem/contact/sintering.hpp"
 #include "sinterdem/core/box.hpp"
 #include "sinterdem/engine/walls.hpp"
 #include "sinterdem/io/case.hpp"
@@ -208,6 +209,7 @@ private:
     std::vector<const SinteringConfig*> sintering_;
     std::vector<std::uint8_t> sintering_active_;
     std::vector<double> d_eff_;
+    std::vector<NeckLaw> neck_laws_;  // per pair of materials, at d_eff_ (compute_forces keeps it current)
     int nm_ = 0;
     CellGrid grid_;
     PairList pairs_;
