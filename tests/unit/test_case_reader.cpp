@@ -456,6 +456,13 @@ TEST_F(CaseReader, TomlSyntaxErrorNamesLine) {
                  "the character U+00A7 directly after a line-ending backslash in a multi-line string");
     expect_error(replace(kCase, "seed = 1", "seed = 1\nx = \"a\\é\""), "x = \"a", "",
                  "expected an escape sequence such as \\n or \\u00E9 after the backslash, got the character U+00E9");
+    // A quote opens a string only where a key or a value begins: inside a malformed value toml++
+    // scans on to the next space or bracket, through anything quoted (found by fuzzing).
+    for (const char* value : {"3\"é\"", "3\"\"\"0eé }", "1.\"é\"", "1[\"é\"]", "1={\"é\"}", "\"a\"é", "\"a\" \"é\""})
+        expect_error(replace(kCase, "seed = 1", std::string("seed = 1\nx = ") + value), "x = ", "",
+                     "TOML syntax error: the character U+00E9 is only allowed inside strings and comments");
+    expect_error(replace(kCase, "seed = 1", "seed = 1\nx = [1, \"é\", { a = \"ö\", 'ü' = 2 }, [\n'ä'] ] # ß"), "x = [1",
+                 "simulation.x", "unknown key");  // strings in arrays and inline tables are fine
     EXPECT_NO_THROW(parse("\xEF\xBB\xBF" + kCase));  // a byte-order mark
     // Quotes of the other kind inside strings and comments, and closing quotes that belong to the
     // content, do not confuse the scan: the error after them is still found.
