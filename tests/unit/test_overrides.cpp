@@ -189,6 +189,8 @@ TEST_F(Overrides, BadValuesNameTheOptionAndWhatWasExpected) {
     e = error({"material.NiAl.density=5é"});
     EXPECT_TRUE(has(e, "--set material.NiAl.density=5é: the value is not valid TOML (the character U+00E9")) << e;
     EXPECT_EQ(parse({"stage.loading.name=\"lädt\""}).stages[0].name, "lädt");
+    e = error({"material.NiAl.density=3\"é\""});  // a value, not a key: the quote opens no string
+    EXPECT_TRUE(has(e, "the character U+00E9")) << e;
 
     e = error({"material.NiAl.poisson_ratio=0.7"});
     EXPECT_TRUE(has(e, "--set material.NiAl.poisson_ratio=0.7") && has(e, "material[0].poisson_ratio")) << e;

@@ -333,7 +333,7 @@ toml::table parse_override_value(const std::string& text, const std::string& sho
     if (text.empty()) throw InputError(fmt::format("{}: the value is empty; expected {}", shown, kExpected));
     if (text.find_first_of("\r\n") != std::string::npos)
         throw InputError(fmt::format("{}: the value spans several lines; expected {} on one line", shown, kExpected));
-    if (auto [line, problem] = unsafe_code_point(text); line > 0)
+    if (auto [line, problem] = unsafe_code_point("v = " + text); line > 0)  // scanned as it is parsed
         throw InputError(fmt::format("{}: the value is not valid TOML ({}); expected {}", shown, problem, kExpected));
     const std::string source = std::string(kOverrideSource) + shown;
     toml::table doc;
