@@ -26,8 +26,8 @@
 //   dashpot and at the switch to equilibrium below).
 //   In dimensionless form, with D = |u^{n+1} − u_v^n| and the elastic part x = D / s^2:
 //     s^3 − s = β,   β = 4/3 E* sqrt(R* D) dt / η  (spring over dashpot),   s >= 1,
-//   and the viscous increment is D − x = β D / s^3 (maxwell_root and maxwell_root_reciprocal
-//   solve it; a polynomial without iterating for the nearly frozen dashpots, β <= 1/8).
+//   and the viscous increment is D − x = β D / s^3 (maxwell_root_reciprocal solves it for 1/s:
+//   a polynomial without iterating for the nearly frozen dashpots, β <= 1/8, Newton above).
 //   For comparison, the Kratos trapezoidal (Crank–Nicolson) update of dF/dt = k (du/dt − F/η)
 //   (design A.2 item 3): incremental in F, its amplification factor (1 − r/2)/(1 + r/2),
 //   r = k dt/η, tends to −1 for dt ≫ η/k, so it rings on small necks (design E.7).
@@ -49,7 +49,9 @@
 #pragma once
 
 #include <algorithm>
+#include <bit>
 #include <cmath>
+#include <cstdint>
 #include <limits>
 
 #include "sinterdem/core/vec3.hpp"
@@ -127,48 +129,55 @@ struct MaxwellStep {
     double algorithmic_stiffness = 0.0;  // dF_M^{n+1}/du^{n+1} of the update [N/m]
 };
 
-// Root s >= 1 of s^3 − s = β for β >= 0 (the backward-Euler Maxwell step in dimensionless form,
-// see top), to round-off. Start within 3e-4: the Padé [3/3] approximant p(β)/q(β) of the series
-// s = 1 + β/2 − 3β^2/8 + β^3/2 − ... about β = 0 for β <= 1 (it lies below the root), and the
-// expansion s = t + 1/(3t) − 1/(81 t^5) + 1/(243 t^7), t = β^{1/3}, above. Then Newton on
-// h(s) = s^3 − s − β, convex with h' >= 2 on s >= 1: from the start it lands on or above the
-// root and descends onto it. Its relative error after a step is at most 1.5 times the square of
-// the one before (h''/(2h') <= 1.5/s), so a step below 2^-27 s leaves less than 2^-53: one step
-// for β below about 0.1, two to three near β = 1.
-inline double maxwell_root(double beta) {
-    double s;
-    if (beta <= 1.0) {
-        s = (21440.0 + beta * (82096.0 + beta * (86232.0 + beta * 20983.0))) /
-            (21440.0 + beta * (71376.0 + beta * (58584.0 + beta * 7737.0)));
-    } else {
-        const double t = std::cbrt(beta), w = 1.0 / t, w2 = w * w;
-        s = t + w * (1.0 / 3.0 + w2 * w2 * (-1.0 / 81.0 + w2 * (1.0 / 243.0)));
-    }
-    for (int it = 0; it < 16; ++it) {
-        const double s2 = s * s;
-        const double step = (s2 * s - s - beta) / (3.0 * s2 - 1.0);
-        s -= step;
-        if (!(std::abs(step) > 0x1p-27 * s)) break;
-    }
-    return s;
+// β^{-1/3} within 1.2e-5 for finite β > 0 (a start, not a result): a third of the exponent
+// taken off in the bits (within 3.5 %), then two Newton steps on r^-3 = β without division,
+// r <- r (4 − β r^3) / 3.
+inline double inverse_cube_root_estimate(double beta) {
+    double r = std::bit_cast<double>(0x553ef0ff289dd794ull - std::bit_cast<std::uint64_t>(beta) / 3);
+    r = r * (4.0 - beta * (r * r * r)) * (1.0 / 3.0);
+    return r * (4.0 - beta * (r * r * r)) * (1.0 / 3.0);
 }
 
-// y = 1/s for the root s of maxwell_root, i.e. the root in (0, 1] of β y^3 + y^2 = 1.
-// For β <= 1/8 (nearly frozen dashpots) without iterating or dividing: the near-minimax
-// polynomial of degree 12 on [0, 1/8] (Chebyshev fit; error 1.9e-17, below 0.2 ulp), evaluated
-// by Estrin's scheme. Its coefficients follow the series y = 1 − β/2 + 5β^2/8 − β^3 + ... at
-// low order.
+// y = 1/s for the root s >= 1 of s^3 − s = β, β >= 0 (the backward-Euler Maxwell step in
+// dimensionless form, see top), i.e. the root in (0, 1] of g(y) = β y^3 + y^2 − 1, to round-off.
+//  - β <= 1/8 (nearly frozen dashpots), without iterating or dividing: the near-minimax
+//    polynomial of degree 12 on [0, 1/8] (Chebyshev fit; error 1.9e-17, below 0.2 ulp) by
+//    Estrin's scheme. Its coefficients follow the series y = 1 − β/2 + 5β^2/8 − β^3 + ...
+//  - otherwise Newton on g, convex and increasing on y > 0: from the start it lands on or above
+//    the root and then descends onto it, and its relative error after a step is at most the
+//    square of the one before (g''/(2 g') <= 1/y), so a step below 2^-27 y leaves less than
+//    2^-54. Start within 3e-4: for β <= 1 the Padé [3/3] approximant q/p of the inverse of the
+//    series s = 1 + β/2 − 3β^2/8 + β^3/2 − ... (two or three steps); above, with r ~ β^{-1/3}
+//    from inverse_cube_root_estimate and ρ = r^2, the expansion
+//    y = r (1 − ρ/3 + ρ^2/9 − 2ρ^3/81 + 2ρ^5/729 − 7ρ^6/6561) (two steps, three near β = 1).
 inline double maxwell_root_reciprocal(double beta) {
-    if (!(beta <= 0.125)) return 1.0 / maxwell_root(beta);
-    const double b = beta, b2 = b * b, b4 = b2 * b2, b8 = b4 * b4;
-    const double p01 = 1.0 + b * -0.49999999999994852357;
-    const double p23 = 0.62499999997683938275 + b * -0.99999999589117367691;
-    const double p45 = 1.8046871197376075815 + b * -3.4999789517117763522;
-    const double p67 = 7.1213175771441982873 + b * -14.981795489670792363;
-    const double p89 = 32.114741248869314648 + b * -67.900945479210623114;
-    const double p1011 = 130.49701879867646414 + b * -192.63721208749986382;
-    const double p12 = 153.48613165791719165;
-    return ((p01 + b2 * p23) + b4 * (p45 + b2 * p67)) + b8 * ((p89 + b2 * p1011) + b4 * p12);
+    if (beta <= 0.125) {
+        const double b = beta, b2 = b * b, b4 = b2 * b2, b8 = b4 * b4;
+        const double p01 = 1.0 + b * -0.49999999999994852357;
+        const double p23 = 0.62499999997683938275 + b * -0.99999999589117367691;
+        const double p45 = 1.8046871197376075815 + b * -3.4999789517117763522;
+        const double p67 = 7.1213175771441982873 + b * -14.981795489670792363;
+        const double p89 = 32.114741248869314648 + b * -67.900945479210623114;
+        const double p1011 = 130.49701879867646414 + b * -192.63721208749986382;
+        const double p12 = 153.48613165791719165;
+        return ((p01 + b2 * p23) + b4 * (p45 + b2 * p67)) + b8 * ((p89 + b2 * p1011) + b4 * p12);
+    }
+    double y;
+    if (beta <= 1.0) {
+        y = (21440.0 + beta * (71376.0 + beta * (58584.0 + beta * 7737.0))) /
+            (21440.0 + beta * (82096.0 + beta * (86232.0 + beta * 20983.0)));
+    } else {
+        const double r = inverse_cube_root_estimate(beta), rho = r * r;
+        y = r * (1.0 + rho * (-1.0 / 3.0 + rho * (1.0 / 9.0 + rho * (-2.0 / 81.0 +
+                                                                    rho * rho * (2.0 / 729.0 + rho * (-7.0 / 6561.0))))));
+    }
+    for (int it = 0; it < 16; ++it) {
+        const double by = beta * y;
+        const double step = ((by + 1.0) * y * y - 1.0) / ((3.0 * by + 2.0) * y);
+        y -= step;
+        if (!(std::abs(step) > 0x1p-27 * y)) break;
+    }
+    return y;
 }
 
 // Backward Euler (default, design B.2). Solves g(u_v) = 0 (see top) as s^3 − s = β
