@@ -157,7 +157,7 @@ struct CheckpointAccess {
             w.put_string(wl.name);
             for (const Vec3& v : {wl.point, wl.normal, wl.velocity, wl.force}) w.put(v);
             for (double v : {wl.radius, wl.mechanical_radius, wl.radial_velocity, wl.normal_force, wl.stiffness,
-                             wl.contact_mass, wl.servo_integral, wl.servo_stiffness})
+                             wl.damping, wl.contact_mass, wl.servo_integral, wl.servo_stiffness, wl.servo_response})
                 w.put<double>(v);
             w.put<std::int32_t>(wl.contacts);
         }
@@ -229,7 +229,8 @@ struct CheckpointAccess {
             if (rd.get_string() != wl.name) rd.corrupt("its walls are not those of the case");
             for (Vec3* v : {&wl.point, &wl.normal, &wl.velocity, &wl.force}) *v = rd.get<Vec3>();
             for (double* v : {&wl.radius, &wl.mechanical_radius, &wl.radial_velocity, &wl.normal_force, &wl.stiffness,
-                              &wl.contact_mass, &wl.servo_integral, &wl.servo_stiffness})
+                              &wl.damping, &wl.contact_mass, &wl.servo_integral, &wl.servo_stiffness,
+                              &wl.servo_response})
                 *v = rd.get<double>();
             wl.contacts = rd.get<std::int32_t>();
         }

@@ -20,14 +20,26 @@ namespace sdem {
 
 namespace {
 
-// Servo of pressure-controlled walls: each step the wall moves by kServoGain of the displacement
-// that would close the force error if the particles stood still (error / sum of contact
-// stiffnesses), plus an integral term, and never by more than kServoMaxStep mean particle radii.
-// With tau_p = dt / kServoGain and the integral's time tau_i, the closed loop on a stiff packing is
-// e'' + e' / tau_p + e / tau_i^2 = 0; tau_i = 4 tau_p makes it overdamped (damping ratio 2).
+// Servo of pressure-controlled walls (update_servos), proportional-integral on the force error e:
+//   v = kServoGain e / (K dt + C) + I,   I += beta e / (K dt) each step,
+// never faster than kServoMaxStep mean particle radii per step; K and C are the sums of the normal
+// stiffnesses and damping coefficients of the wall's contacts, rho = C / (K dt). Within one step the
+// force answers a wall speed v by (K dt + C) v (the springs, and at once the dampers), so the
+// proportional part closes kServoGain of the error per step whatever the damping. The dampers carry
+// nothing in steady motion, so the integral, which takes up the creep rate of a sintering specimen
+// (and its thermal contraction in cooling) so that the wall follows it without a lagging pressure,
+// is scaled by K. On the model F = K x + C dx/dt the loop is e'' + 2 zeta w e' + w^2 e = 0 with
+// (w dt)^2 = beta and 2 zeta w dt = a + rho beta, a = kServoGain / (1 + rho): beta_servo() takes
+// the root of zeta = 1 that suits rho. With the masses of a quasi-static run scaled up rho is 20-30:
+// a proportional part on K alone overshot every step there and the punch chattered (it lost and
+// regained contact every other step), and an integral on K + C/dt took up the creep ~50 times too
+// slowly (a 15-minute ringing of the punch force, +-50 %, at the end of the hold).
 constexpr double kServoGain = 0.05;
-constexpr double kServoIntegralGain = kServoGain * kServoGain / 16.0;  // dt^2 / tau_i^2
+constexpr double kServoDampedGain = 0.5;
+constexpr double kServoIntegralGain = kServoGain * kServoGain / 16.0;
+constexpr double kServoIntegralMax = 4e-3;
 constexpr double kServoMaxStep = 1e-3;
+
 
 template <class T>
 void permute(std::vector<T>& a, const std::vector<std::uint32_t>& order) {
@@ -199,7 +211,7 @@ void Simulation::begin_stage(std::size_t k, double t0) {
         w.velocity = Vec3{};
         w.radial_velocity = 0.0;
         // A servo that goes on into the next stage keeps its integral (the creep rate it follows).
-        if (w.control.mode != WallControl::Mode::Pressure) w.servo_integral = w.servo_stiffness = 0.0;
+        if (w.control.mode != WallControl::Mode::Pressure) w.servo_integral = w.servo_stiffness = w.servo_response = 0.0;
         if (w.control.mode == WallControl::Mode::Velocity) {
             w.velocity = w.control.velocity;
             w.radial_velocity = w.control.radial_velocity;
@@ -650,12 +662,13 @@ void Simulation::compute_forces() {
     for (std::size_t wl = 0; wl < nw; ++wl) {
         struct Acc {
             Vec3 force{};
-            double normal = 0.0, stiffness = 0.0, mass = 0.0;
+            double normal = 0.0, stiffness = 0.0, damping = 0.0, mass = 0.0;
             int contacts = 0;
             Acc& operator+=(const Acc& o) {
                 force += o.force;
                 normal += o.normal;
                 stiffness += o.stiffness;
+                damping += o.damping;
                 mass += o.mass;
                 contacts += o.contacts;
                 return *this;
@@ -670,14 +683,17 @@ void Simulation::compute_forces() {
             r.force = -wc_.force[c];
             r.normal = -dot(wc_.force[c], wc_.normal[c]);
             const double u = rad[i] - wc_.lever[c];
-            r.stiffness = hertz_stiffness(wall_params_[std::size_t(mat[i]) * nwl + wl].e_star, rad[i], std::max(u, 0.0));
+            const PairParameters& pp = wall_params_[std::size_t(mat[i]) * nwl + wl];
+            r.stiffness = hertz_stiffness(pp.e_star, rad[i], std::max(u, 0.0));
             r.mass = 1.0 / inv_m[i];
+            r.damping = 2.0 * pp.damping_ratio * std::sqrt(r.mass * r.stiffness);
             r.contacts = 1;
             return r;
         });
         wall.force = a.force;
         wall.normal_force = a.normal;
         wall.stiffness = a.stiffness;
+        wall.damping = a.damping;
         wall.contact_mass = a.mass;
         wall.contacts = a.contacts;
     }
@@ -818,18 +834,25 @@ void Simulation::update_servos(double dt) {
         const double target = wall_pressure_target(w) * wall_pressure_area(w);
         const double error = target - w.normal_force;
         const double max_speed = kServoMaxStep * mean_r / dt;
-        // A wall that lost its contacts keeps the stiffness it last had: closing the gap at full
-        // speed would hit a stiff (bonded) packing far too hard.
-        if (w.stiffness > 0.0) w.servo_stiffness = w.stiffness;
+        // A wall that lost its contacts keeps what it last saw: closing the gap at full speed would
+        // hit a stiff (bonded) packing far too hard.
+        if (w.stiffness > 0.0) {
+            w.servo_stiffness = w.stiffness;
+            w.servo_response = w.stiffness + w.damping / dt;
+        }
         // Without contacts there is no creep to follow: a kept integral would carry the wall away.
         if (w.contacts == 0) w.servo_integral = 0.0;
         double speed = 0.0;
         if (w.servo_stiffness > 0.0) {
-            // Proportional-integral: the integral carries the creep rate of a sintering specimen, so
-            // the wall follows it without a lagging pressure.
-            const double gap = error / w.servo_stiffness;  // m the wall is away from its target
-            w.servo_integral = std::clamp(w.servo_integral + gap * kServoIntegralGain / dt, -max_speed, max_speed);
-            speed = std::clamp(kServoGain * gap / dt + w.servo_integral, -max_speed, max_speed);
+            const double rho = w.servo_response / w.servo_stiffness - 1.0;
+            const double beta = std::min(kServoIntegralGain * (1.0 + rho), kServoIntegralMax);
+            w.servo_integral = std::clamp(w.servo_integral + beta * error / (w.servo_stiffness * dt),
+                                          -max_speed, max_speed);
+            // Out of contact no damper acts: the wall closes in on the springs' estimate alone.
+            const double per_step = w.contacts > 0 ? std::max(w.servo_stiffness * dt / kServoGain,
+                                                              (w.servo_response - w.servo_stiffness) * dt / kServoDampedGain)
+                                                   : w.servo_stiffness * dt / kServoGain;
+            speed = std::clamp(error / per_step + w.servo_integral, -max_speed, max_speed);
         } else if (error > 0.0) {
             speed = max_speed;
         }

@@ -26,14 +26,17 @@ struct Wall {
     WallControl control;
     Vec3 velocity{};               // m/s
     double radial_velocity = 0.0;  // m/s (cylinders)
-    // Pressure servo state: its integral term [m/s] and the contact stiffness it last saw [N/m].
+    // Pressure servo state (engine/simulation.cpp, update_servos): its integral term [m/s], the
+    // contact stiffness K and the one-step force response K + C / dt it last saw [N/m].
     double servo_integral = 0.0;
     double servo_stiffness = 0.0;
+    double servo_response = 0.0;
 
     // Reaction of the last force evaluation.
     Vec3 force{};             // total force exerted by the particles on the wall [N]
     double normal_force = 0.0;  // sum of the normal contact forces pushing the wall back [N]
     double stiffness = 0.0;   // sum of normal contact stiffnesses [N/m]
+    double damping = 0.0;     // sum of normal contact damping coefficients [N s/m]
     double contact_mass = 0.0;  // sum of the (scaled) masses of the particles touching it [kg]
     int contacts = 0;
 
