@@ -21,19 +21,21 @@ namespace sdem {
 namespace {
 
 // Servo of pressure-controlled walls (update_servos), proportional-integral on the force error e:
-//   v = kServoGain e / (K dt + C) + I,   I += beta e / (K dt) each step,
+//   v = e / max(K dt / kServoGain, C / kServoDampedGain) + I,
+//   I += min(kServoIntegralGain (1 + rho), kServoIntegralMax) e / (K dt) each step,
 // never faster than kServoMaxStep mean particle radii per step; K and C are the sums of the normal
 // stiffnesses and damping coefficients of the wall's contacts, rho = C / (K dt). Within one step the
-// force answers a wall speed v by (K dt + C) v (the springs, and at once the dampers), so the
-// proportional part closes kServoGain of the error per step whatever the damping. The dampers carry
-// nothing in steady motion, so the integral, which takes up the creep rate of a sintering specimen
-// (and its thermal contraction in cooling) so that the wall follows it without a lagging pressure,
-// is scaled by K. On the model F = K x + C dx/dt the loop is e'' + 2 zeta w e' + w^2 e = 0 with
-// (w dt)^2 = beta and 2 zeta w dt = a + rho beta, a = kServoGain / (1 + rho): beta_servo() takes
-// the root of zeta = 1 that suits rho. With the masses of a quasi-static run scaled up rho is 20-30:
-// a proportional part on K alone overshot every step there and the punch chattered (it lost and
-// regained contact every other step), and an integral on K + C/dt took up the creep ~50 times too
-// slowly (a 15-minute ringing of the punch force, +-50 %, at the end of the hold).
+// force answers a wall speed v by K dt v through the springs and at once by C v through the
+// dampers, so the proportional part closes at most 0.05 of the error per step through the springs
+// and 0.5 through the dampers. With the masses of a quasi-static run scaled up, rho is 20-30: a
+// proportional part on K alone then answered more than the whole error per step through the
+// dampers, and the punch chattered (it lost and regained contact every other step). The dampers
+// carry nothing in steady motion, so the integral, which takes up the creep rate of a sintering
+// specimen (and its thermal contraction in cooling) so that the wall follows it without a lagging
+// pressure, is scaled by K; its gain grows with rho because the dampers also carry its change.
+// On the model F = K x + C dx/dt the loop is e'' + 2 zeta w e' + w^2 e = 0 with (w dt)^2 = beta
+// and 2 zeta w dt = a + rho beta (a the proportional gain per step): zeta = 2 at rho = 0, 0.95 at
+// rho = 25 (docs/design.md, "Pressure servo").
 constexpr double kServoGain = 0.05;
 constexpr double kServoDampedGain = 0.5;
 constexpr double kServoIntegralGain = kServoGain * kServoGain / 16.0;
