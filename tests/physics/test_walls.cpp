@@ -2,7 +2,9 @@
 // on top of it, and the radial pressure servo (an isostatic preload presses the die this way).
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <cstdio>
 
 #include "sinterdem/core/constants.hpp"
 #include "sinterdem/engine/simulation.hpp"
@@ -149,6 +151,73 @@ TEST(Diagnostics, AffineFlowHasNoFluctuatingKineticEnergy) {
     const double e = sim.fluctuating_kinetic_energy() / (0.5 * m * sdem::norm2(w));
     EXPECT_LE(e, 1.0 + 1e-9);
     EXPECT_GT(e, 0.8);
+}
+
+
+// One sphere between a fixed floor and a pressure-controlled punch, stepped far below its critical
+// step, so that the contact dampers answer the punch's motion within a step tens of times more
+// than the springs (C / (K dt) > 20, as in a quasi-static run with scaled masses). The servo must
+// hold the force at the target without losing the contact (a servo that counts only the springs
+// chatters here: contact lost and regained every other step), and must follow the sphere while it
+// contracts in cooling, where only the integral part carries the punch's speed.
+TEST(PressureServo, HoldsTheForceOnAHeavilyDampedContactAndFollowsAContraction) {
+    rig::ThreadScope one(1);
+    const double force = 0.1, area = 1e-8;  // N, m^2: the punch presses with force / area
+    sdem::Case c = rig::base_case();
+    sdem::MaterialConfig nial = rig::material("NiAl", 5910.0, 183e9, 0.34);
+    nial.thermal_expansion = 11.5e-6;
+    c.materials.push_back(nial);
+    c.materials.push_back(rig::rigid_material("steel"));
+    c.interactions.push_back(rig::damping_ratio("NiAl", "NiAl", 0.3));
+    c.interactions.push_back(rig::damping_ratio("NiAl", "steel", 0.3));
+    c.particles.records.push_back(rig::particle(1, "NiAl", {0, 0, kR}, kR));
+    c.walls.push_back(rig::plane("floor", "steel", {0, 0, 0}, {0, 0, 1}));
+    sdem::WallConfig punch = rig::plane("punch", "steel", {0, 0, 2.0 * kR + 1e-8}, {0, 0, -1});
+    punch.area = area;
+    c.walls.push_back(punch);
+    sdem::WallControl pressure;
+    pressure.mode = sdem::WallControl::Mode::Pressure;
+    pressure.pressure_start = pressure.pressure_end = force / area;
+    const double dt = 1.5e-9;  // ~ sqrt(m / k) / 100 at the target force
+    c.stages[0] = rig::stage("hold", 30000 * dt);
+    c.stages[0].walls["punch"] = pressure;
+    sdem::StageConfig cooling = rig::stage("cooling", 30000 * dt, 393.0);
+    cooling.temperature_end = 293.0;  // the sphere shrinks by 1.15e-7 m in radius, its overlap
+    cooling.walls["punch"] = pressure;
+    c.stages.push_back(cooling);
+    c.stages[0].temperature_start = c.stages[0].temperature_end = 393.0;
+    sdem::Simulation sim(c);
+    const sdem::Wall& w = sim.walls().at(1);
+
+    rig::run_for(sim, 15000 * dt, dt);  // close in and settle
+    ASSERT_GT(w.contacts, 0);
+    const double rho = w.damping / (w.stiffness * dt);
+    EXPECT_GT(rho, 20.0) << "the dampers must dominate the one-step response for this test to mean anything";
+    double lo = 1e9, hi = -1e9;
+    int lost = 0;
+    const auto record = [&](const sdem::Simulation&) {
+        lo = std::min(lo, w.normal_force / force);
+        hi = std::max(hi, w.normal_force / force);
+        lost += w.contacts == 0;
+    };
+    rig::run_for(sim, 15000 * dt, dt, record);  // rest of the hold
+    std::printf("    rho %.1f; hold: force / target in [%.6f, %.6f], contact lost %d times\n", rho, lo, hi, lost);
+    EXPECT_EQ(lost, 0);
+    EXPECT_GT(lo, 0.999);
+    EXPECT_LT(hi, 1.001);
+
+    sim.begin_stage(1, sim.time());
+    rig::run_for(sim, 5000 * dt, dt);  // the integral takes up the contraction rate
+    lo = 1e9, hi = -1e9, lost = 0;
+    rig::run_for(sim, 25000 * dt, dt, record);
+    std::printf("    cooling: force / target in [%.6f, %.6f], contact lost %d times, punch speed %.3g m/s\n", lo, hi,
+                lost, -w.velocity.z);
+    EXPECT_EQ(lost, 0);
+    EXPECT_GT(lo, 0.99);
+    EXPECT_LT(hi, 1.01);
+    // The punch follows the top of the sphere, which comes down by twice the shrinkage rate.
+    const double rate = 2.0 * kR * 11.5e-6 * 100.0 / (30000 * dt);
+    EXPECT_NEAR(-w.velocity.z, rate, 0.02 * rate);
 }
 
 }  // namespace
