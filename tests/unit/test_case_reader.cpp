@@ -529,6 +529,14 @@ TEST_F(CaseReader, WrongTypesAreRejected) {
     expect_error(replace(kCase, "driving_force = true", "driving_force = true\ndriving_force_radius = \"rmin\""),
                  "driving_force_radius", "interaction[0].sintering.driving_force_radius", "\"effective\"");
     EXPECT_FALSE(parse(kCase).interactions[0].sintering->driving_force_radius_min);
+    // tangential_viscosity_ratio (added key): eta_t of the neck's viscous shear law, >= 0.
+    expect_error(replace(kCase, "driving_force = true", "driving_force = true\ntangential_viscosity_ratio = -1.0"),
+                 "tangential_viscosity_ratio", "interaction[0].sintering.tangential_viscosity_ratio", ">= 0");
+    EXPECT_EQ(parse(kCase).interactions[0].sintering->tangential_viscosity_ratio, 0.01);
+    EXPECT_EQ(parse(replace(kCase, "driving_force = true", "driving_force = true\ntangential_viscosity_ratio = 1.5"))
+                  .interactions[0]
+                  .sintering->tangential_viscosity_ratio,
+              1.5);
     EXPECT_TRUE(parse(replace(kCase, "driving_force = true", "driving_force = true\ndriving_force_radius = \"min\""))
                     .interactions[0]
                     .sintering->driving_force_radius_min);

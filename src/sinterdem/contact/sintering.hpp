@@ -59,8 +59,9 @@
 
 namespace sdem {
 
-// Default ratio η_t of the viscous tangential law (MUSEN's default; design B.2).
-inline constexpr double kDefaultTangentialViscosityRatio = 0.01;
+// Default ratio η_t of the viscous tangential law (MUSEN's default; design B.2): the case key
+// tangential_viscosity_ratio of [interaction.sintering].
+inline constexpr double kDefaultTangentialViscosityRatio = SinteringConfig{}.tangential_viscosity_ratio;
 // Smallest neck radius used in η, as a fraction of r_min (design B.1): keeps η > 0 at u ~ 0.
 inline constexpr double kNeckFloorFraction = 1e-3;
 

@@ -584,7 +584,7 @@ void Simulation::compute_forces() {
                 fn_total = step.force.total + c_n * (-vn - step.viscous_rate);
                 const double a = step.state.neck_radius;
                 ft = neck_tangential_force(bonded_tangential_stiffness(pp.g_star, a),
-                                           viscous_tangential_coefficient(law, kDefaultTangentialViscosityRatio, a,
+                                           viscous_tangential_coefficient(law, sc.tangential_viscosity_ratio, a,
                                                                           r_star),
                                            vt, dt, hist);
             } else {

@@ -52,6 +52,9 @@ struct SinteringConfig {
     // Radius r̄ in Eq. 7: false = R* as printed in the paper, true = r_min as in the authors' code
     // (added key driving_force_radius = "effective" | "min").
     bool driving_force_radius_min = false;
+    // η_t of the viscous shear law of a neck, F_t = −η_t π a² (2R*)² / (8 D_eff) v_t (design B.2;
+    // added key tangential_viscosity_ratio, >= 0, default MUSEN's 0.01).
+    double tangential_viscosity_ratio = 0.01;
 };
 
 struct InteractionConfig {

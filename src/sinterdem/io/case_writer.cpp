@@ -130,6 +130,7 @@ toml::table sintering_table(const SinteringConfig& s) {
     if (s.driving_force || s.surface_energy != 0.0) t.insert("surface_energy", s.surface_energy);
     t.insert("driving_force", s.driving_force);
     t.insert("driving_force_radius", s.driving_force_radius_min ? "min" : "effective");
+    t.insert("tangential_viscosity_ratio", s.tangential_viscosity_ratio);
     return t;
 }
 
