@@ -263,8 +263,12 @@ TEST_F(ReportCli, FindingsOfThePaperOnAConstructedRun) {
                                       "higher; largest \\|σh\\| 90 MPa at r = 10 µm"),
               std::string::npos) << md;
     EXPECT_NE(finding_row(md, 8).find("not in the smaller half"), std::string::npos) << md;
-    // One pointer to the study's explanation per finding that is not met.
-    EXPECT_EQ(count_of(md, "see docs/hot-pressing-study.md for why"), 4u) << md;
+    // Each finding that is not met gets its explanation: finding 4 the neck shear viscosity values of the
+    // run, the others a pointer to the study's explanation.
+    EXPECT_EQ(count_of(md, "see docs/hot-pressing-study.md for why"), 3u) << md;
+    EXPECT_NE(md.find("- 4. At the end of sintering the radial stresses are much smaller than the axial: NOT MET — the "
+                      "neck shear viscosity η_t (`tangential_viscosity_ratio`: "),
+              std::string::npos) << md;
 
     // The same run cut in stage 'heating', before any neck: only what has happened can be judged.
     const fs::path partial = dir_ / "hp_partial";

@@ -1092,6 +1092,50 @@ def finding_small_particles(run):
     return "The largest local stresses sit in the smallest particles", criterion, parts
 
 
+def shear_viscosity_ratios(run):
+    """The tangential_viscosity_ratio of each sintering interaction in case.toml (default 0.01), as text."""
+    values = []
+    for ia in run.case.get("interaction", []):
+        sc = ia.get("sintering") if isinstance(ia, dict) else None
+        if isinstance(sc, dict):
+            v = sc.get("tangential_viscosity_ratio", 0.01)
+            values.append(f"{'–'.join(ia.get('materials', []))} {num(v) if isinstance(v, (int, float)) else v}")
+    return ", ".join(values) or DASH
+
+
+def why_shear_viscosity(run):
+    return (f"the neck shear viscosity η_t (`tangential_viscosity_ratio`: {shear_viscosity_ratios(run)} in this run; "
+            f"the paper gives no value) sets both the radial/axial ratio (finding 4) and the densification (finding 7): "
+            f"stiffer shear lowers the radial stress but also the density. {WHY_DOC}, \"The neck shear viscosity\", "
+            f"measures both against it")
+
+
+def why_phase_signs(run):
+    """With the punch still pressing, the particle stresses average to the macro stress; the phase means
+    relative to the macro mean stress then show the sign of the mismatch stresses."""
+    stage = "cooling"
+    ms, problem = macro_or_reason(run, stage)
+    if ms is None or stage_problem(run, stage, need_snapshot=True) or not finite(*ms["total"]):
+        return None
+    mean = sum(ms["total"]) / 3.0
+    snap = run.snapshots[stage]
+    rel = {}
+    for phase in ("NiAl", "Al2O3"):
+        m = phase_in_snapshot(run, snap, phase)
+        v = snap.hydrostatic_of(m) if m is not None else []
+        if len(v) == 0:
+            return None
+        rel[phase] = float(np.mean(v)) - mean
+    signs = "have" if rel["NiAl"] > 0.0 > rel["Al2O3"] else "do not have"
+    return (f"at the end of cooling the punch still presses, so the volume average of the particle stresses is the "
+            f"macro stress (Eq. 13 = Eq. 17), whose mean is {num(mpa(mean))} MPa here; relative to it the phases "
+            f"are {', '.join(f'{p} {num(mpa(r))} MPa' for p, r in rel.items())}, i.e. the mismatch stresses "
+            f"{signs} the paper's signs")
+
+
+WHY = {4: why_shear_viscosity, 6: why_phase_signs, 7: why_shear_viscosity}
+
+
 FINDINGS = (finding_isotropic_before_sintering, finding_axial_stress, finding_sintering_stress,
             finding_radial_smaller, finding_residual_macro, finding_phase_signs, finding_density,
             finding_small_particles)
@@ -1106,7 +1150,8 @@ def findings_section(run):
                              for pv, label, text in parts)
         rows.append([str(k), title, measured, criterion, f"**{v}**"])
         if v == NOT_MET:
-            notes.append(f"- {k}. {title}: NOT MET — see {WHY_DOC} for why.")
+            why = WHY[k](run) if k in WHY else None
+            notes.append(f"- {k}. {title}: NOT MET — " + (f"{why}." if why else f"see {WHY_DOC} for why."))
     esc = lambda cell: cell.replace("|", "\\|")
     return "\n".join(["## Findings of the paper, checked", "",
                       "The findings of the paper's Section 3, each measured on this run. σ is the macroscopic (RVE) "
