@@ -6,6 +6,8 @@
 #include <cmath>
 #include <limits>
 
+#include <omp.h>
+
 namespace sdem {
 
 std::array<int, 3> CellGrid::coords(const Vec3& x) const {
@@ -73,10 +75,18 @@ std::vector<std::uint32_t> sort_by_cell(CellGrid& grid, std::span<const Vec3> x)
 
 namespace {
 
-// Calls visit(j, image) for every candidate j > i in the 27 cells around i.
-template <class Visit>
-void for_each_candidate(const CellGrid& g, const Vec3& xi, std::uint32_t i, Visit&& visit) {
-    const std::array<int, 3> c = g.coords(xi);
+// A cell around another and the periodic image its particles are seen in.
+struct Neighbour {
+    std::uint32_t cell;
+    std::uint8_t image;
+};
+
+// The 27 cells around cell (cx, cy, cz), in the order dz, dy, dx = -1..1 (the order of each
+// particle's pairs). Returns how many there are (fewer at non-periodic faces). With fewer than
+// three cells along a periodic axis, distinct offsets reach the same cell through different images;
+// each (cell, image) is still listed once.
+int neighbour_cells(const CellGrid& g, const std::array<int, 3>& c, Neighbour (&out)[27]) {
+    int count = 0;
     for (int dz = -1; dz <= 1; ++dz)
         for (int dy = -1; dy <= 1; ++dy)
             for (int dx = -1; dx <= 1; ++dx) {
@@ -97,54 +107,93 @@ void for_each_candidate(const CellGrid& g, const Vec3& xi, std::uint32_t i, Visi
                     nb[k] = v;
                 }
                 if (skip) continue;
-                // With fewer than three cells along a periodic axis, distinct offsets reach the same
-                // cell through different images; each (cell, image) is still visited once.
-                const std::size_t cell = g.index(nb);
-                const std::uint8_t image = image_code(shift[0], shift[1], shift[2]);
-                const std::uint32_t begin = std::max(g.cell_start[cell], i + 1);
-                for (std::uint32_t j = begin; j < g.cell_start[cell + 1]; ++j) visit(j, image);
+                out[count++] = {static_cast<std::uint32_t>(g.index(nb)), image_code(shift[0], shift[1], shift[2])};
             }
+    return count;
 }
 
 }  // namespace
 
 void build_pair_list(const CellGrid& grid, const PeriodicBox& box, std::span<const Vec3> x,
                      std::span<const double> radius, double skin, PairList& out) {
-    const std::size_t n = x.size();
+    const std::size_t n = x.size(), nc = grid.cell_count();
     const auto shifts = box.shifts();
-    std::vector<std::uint32_t> count(n + 1, 0);
-    auto keep = [&](std::uint32_t i, std::uint32_t j, std::uint8_t image) {
-        const Vec3 d = x[j] + shifts[image] - x[i];
-        const double cut = radius[i] + radius[j] + skin;
-        return norm2(d) < cut * cut;
-    };
-#pragma omp parallel for schedule(dynamic, 256) if (n >= kParallelMin)
-    for (std::size_t i = 0; i < n; ++i) {
-        std::uint32_t c = 0;
-        const auto ii = static_cast<std::uint32_t>(i);
-        for_each_candidate(grid, x[i], ii, [&](std::uint32_t j, std::uint8_t image) {
-            if (keep(ii, j, image)) ++c;
-        });
-        count[i + 1] = c;
-    }
     out.begin.assign(n + 1, 0);
-    for (std::size_t i = 0; i < n; ++i) out.begin[i + 1] = out.begin[i] + count[i + 1];
-    const std::size_t m = out.begin[n];
-    out.partner.resize(m);
-    out.owner.resize(m);
-    out.image.resize(m);
-#pragma omp parallel for schedule(dynamic, 256) if (n >= kParallelMin)
-    for (std::size_t i = 0; i < n; ++i) {
-        std::uint32_t k = out.begin[i];
-        const auto ii = static_cast<std::uint32_t>(i);
-        for_each_candidate(grid, x[i], ii, [&](std::uint32_t j, std::uint8_t image) {
-            if (!keep(ii, j, image)) return;
-            out.partner[k] = j;
-            out.owner[k] = ii;
-            out.image[k] = image;
-            ++k;
-        });
+    // One pass: each thread lists the pairs of a contiguous range of cells (so of particles) into
+    // its own buffers, which are then concatenated in order. The neighbour cells are resolved once
+    // per cell, not per particle. The list does not depend on the number of threads.
+    std::vector<std::vector<std::uint32_t>> partners;
+    std::vector<std::vector<std::uint8_t>> images;
+    std::vector<std::size_t> offset;
+#pragma omp parallel if (n >= kParallelMin)
+    {
+#pragma omp single
+        {
+            const auto t = static_cast<std::size_t>(omp_get_num_threads());
+            partners.resize(t);
+            images.resize(t);
+            offset.assign(t + 1, 0);
+        }
+        const auto t = static_cast<std::size_t>(omp_get_thread_num());
+        const std::size_t threads = partners.size();
+        // Contiguous ranges of cells with about equal numbers of particles.
+        auto cell_of_particle = [&](std::size_t p) {
+            return static_cast<std::size_t>(
+                std::upper_bound(grid.cell_start.begin(), grid.cell_start.end(), static_cast<std::uint32_t>(p)) -
+                grid.cell_start.begin() - 1);
+        };
+        const std::size_t c0 = t == 0 ? 0 : std::min(nc, cell_of_particle(n * t / threads) + 1);
+        const std::size_t c1 = t + 1 == threads ? nc : std::min(nc, cell_of_particle(n * (t + 1) / threads) + 1);
+        std::vector<std::uint32_t>& pj = partners[t];
+        std::vector<std::uint8_t>& pi = images[t];
+        pj.clear();
+        pi.clear();
+        pj.reserve(8 * (grid.cell_start[c1] - grid.cell_start[c0]));
+        pi.reserve(pj.capacity());
+        Neighbour nb[27];
+        for (std::size_t c = c0; c < c1; ++c) {
+            const std::uint32_t a = grid.cell_start[c], b = grid.cell_start[c + 1];
+            if (a == b) continue;
+            const int cz = static_cast<int>(c / (std::size_t(grid.dims[0]) * grid.dims[1]));
+            const int cy = static_cast<int>(c / grid.dims[0] % grid.dims[1]);
+            const int cx = static_cast<int>(c % grid.dims[0]);
+            const int m = neighbour_cells(grid, {cx, cy, cz}, nb);
+            for (std::uint32_t i = a; i < b; ++i) {
+                const Vec3 xi = x[i];
+                const double ri = radius[i];
+                const std::size_t before = pj.size();
+                for (int e = 0; e < m; ++e) {
+                    const Vec3 s = shifts[nb[e].image];
+                    const std::uint32_t end = grid.cell_start[nb[e].cell + 1];
+                    for (std::uint32_t j = std::max(grid.cell_start[nb[e].cell], i + 1); j < end; ++j) {
+                        const Vec3 d = x[j] + s - xi;
+                        const double cut = ri + radius[j] + skin;
+                        if (norm2(d) < cut * cut) {
+                            pj.push_back(j);
+                            pi.push_back(nb[e].image);
+                        }
+                    }
+                }
+                out.begin[i + 1] = static_cast<std::uint32_t>(pj.size() - before);
+            }
+        }
+        offset[t + 1] = pj.size();
+#pragma omp barrier
+#pragma omp single
+        {
+            for (std::size_t k = 0; k < threads; ++k) offset[k + 1] += offset[k];
+            for (std::size_t i = 0; i < n; ++i) out.begin[i + 1] += out.begin[i];
+            out.partner.resize(offset[threads]);
+            out.owner.resize(offset[threads]);
+            out.image.resize(offset[threads]);
+        }
+        std::copy(pj.begin(), pj.end(), out.partner.begin() + static_cast<std::ptrdiff_t>(offset[t]));
+        std::copy(pi.begin(), pi.end(), out.image.begin() + static_cast<std::ptrdiff_t>(offset[t]));
+        for (std::size_t c = c0; c < c1; ++c)
+            for (std::uint32_t i = grid.cell_start[c]; i < grid.cell_start[c + 1]; ++i)
+                std::fill(out.owner.begin() + out.begin[i], out.owner.begin() + out.begin[i + 1], i);
     }
+    const std::size_t m = out.partner.size();
     // Transpose, in increasing pair order for every partner (deterministic reduction order).
     out.as_partner_begin.assign(n + 1, 0);
     for (std::size_t k = 0; k < m; ++k) ++out.as_partner_begin[out.partner[k] + 1];
