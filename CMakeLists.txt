@@ -35,6 +35,13 @@ endif()
 set(CMAKE_CXX_FLAGS_RELEASE "-O3 -DNDEBUG")
 
 file(GLOB_RECURSE SINTERDEM_SOURCES CONFIGURE_DEPENDS src/sinterdem/*.cpp)
+# The batched contact law is built twice, for baseline x86-64 and for AVX2 (chosen at run time).
+# Neither flag changes a result: no errno from sqrt, and no assumption that floating-point
+# exceptions trap, which lets the branches of the law become selects. No FMA (it rounds differently).
+set_source_files_properties(src/sinterdem/contact/frictional_batch_base.cpp PROPERTIES
+  COMPILE_OPTIONS "-fno-math-errno;-fno-trapping-math")
+set_source_files_properties(src/sinterdem/contact/frictional_batch_avx2.cpp PROPERTIES
+  COMPILE_OPTIONS "-mavx2;-fno-math-errno;-fno-trapping-math")
 add_library(sinterdem_lib STATIC ${SINTERDEM_SOURCES})
 target_include_directories(sinterdem_lib PUBLIC src)
 target_link_libraries(sinterdem_lib PUBLIC OpenMP::OpenMP_CXX fmt::fmt nlohmann_json::nlohmann_json

@@ -9,6 +9,7 @@
 
 #include <fmt/format.h>
 
+#include "sinterdem/contact/frictional_batch.hpp"
 #include "sinterdem/contact/hertz_mindlin.hpp"
 #include "sinterdem/contact/restitution.hpp"
 #include "sinterdem/contact/sintering.hpp"
@@ -28,6 +29,10 @@ namespace {
 constexpr double kServoGain = 0.05;
 constexpr double kServoIntegralGain = kServoGain * kServoGain / 16.0;  // dt^2 / tau_i^2
 constexpr double kServoMaxStep = 1e-3;
+
+// Particles per block of the contact pass: a block's contacts share the batches of the vectorised
+// law, and blocks are the unit of work the threads share.
+constexpr std::size_t kForceBlock = 64;
 
 template <class T>
 void permute(std::vector<T>& a, const std::vector<std::uint32_t>& order) {
@@ -212,8 +217,8 @@ double Simulation::stage_fraction() const {
     return std::clamp((time_ - stage_t0_) / d, 0.0, 1.0);
 }
 
-void Simulation::update_temperature() {
-    if (case_.stages.empty()) return;
+bool Simulation::update_temperature() {
+    if (case_.stages.empty()) return false;
     const StageConfig& s = case_.stages[stage_];
     temperature_ = s.temperature_start + (s.temperature_end - s.temperature_start) * stage_fraction();
     // A cylinder's radius also moves with its servo or prescribed radial velocity: every step.
@@ -221,7 +226,7 @@ void Simulation::update_temperature() {
         if (!w.is_plane())
             w.radius = w.mechanical_radius * (1.0 + w.thermal_expansion * (temperature_ - w.reference_temperature));
     // Radii, masses, inertias and the sintering kinetics change only with the temperature.
-    if (temperature_ == applied_temperature_) return;
+    if (temperature_ == applied_temperature_) return false;
     applied_temperature_ = temperature_;
     // The temperature is uniform, so "both partners hotter than the onset" is T > onset.
     for (std::size_t k = 0; k < sintering_.size(); ++k) {
@@ -239,6 +244,7 @@ void Simulation::update_temperature() {
         p_.inv_mass[i] = 1.0 / (scale * p_.mass[i]);
         p_.inv_inertia[i] = 1.0 / (scale * 0.4 * p_.mass[i] * r * r);
     }
+    return true;
 }
 
 // Mass scaling. A number scales every particle alike. "auto" gives every particle the factor that
@@ -379,15 +385,12 @@ void Simulation::set_radius_growth(double g) {
     update_temperature();
 }
 
-bool Simulation::needs_rebuild() const {
+double Simulation::max_radius_growth() const {
     const std::size_t n = p_.size();
-    double max_d2 = 0.0, max_dr = 0.0;
-#pragma omp parallel for schedule(static) reduction(max : max_d2, max_dr) if (n >= kParallelMin)
-    for (std::size_t i = 0; i < n; ++i) {
-        max_d2 = std::max(max_d2, norm2(p_.x[i] - p_.x_at_build[i]));
-        max_dr = std::max(max_dr, p_.radius[i] - p_.radius_at_build[i]);
-    }
-    return std::sqrt(max_d2) + max_dr > 0.5 * skin_;
+    double max_dr = 0.0;
+#pragma omp parallel for schedule(static) reduction(max : max_dr) if (n >= kParallelMin)
+    for (std::size_t i = 0; i < n; ++i) max_dr = std::max(max_dr, p_.radius[i] - p_.radius_at_build[i]);
+    return max_dr;
 }
 
 void Simulation::rebuild() {
@@ -476,7 +479,24 @@ void Simulation::rebuild() {
     ++builds_;
 }
 
-void Simulation::compute_forces() {
+namespace {
+
+// Cundall's local damping: each component of the force loses alpha of its magnitude against the
+// velocity, f_k - alpha |f_k| sgn(v_k). It removes the energy of oscillations (also of the slow
+// rigid-body modes of a mass-scaled specimen between its walls) in proportion to the unbalanced
+// force, so a specimen that creeps steadily (zero net force) feels none of it, unlike a viscous
+// damper, which would drag on the creep of the scaled masses.
+inline double damped(double f, double v, double alpha) {
+    return v > 0.0 ? f - alpha * std::abs(f) : v < 0.0 ? f + alpha * std::abs(f) : f;
+}
+inline Vec3 damped(const Vec3& f, const Vec3& v, double alpha) {
+    if (alpha == 0.0) return f;
+    return {damped(f.x, v.x, alpha), damped(f.y, v.y, alpha), damped(f.z, v.z, alpha)};
+}
+
+}  // namespace
+
+double Simulation::compute_forces(bool kick, double half_dt) {
     const std::size_t n = p_.size(), nw = walls_.size();
     const double dt = last_dt_;
     const Vec3* x = p_.x.data();
@@ -497,112 +517,179 @@ void Simulation::compute_forces() {
         if (sintering_[k] && neck_laws_[k].d_eff != d_eff_[k]) neck_laws_[k] = make_neck_law(*sintering_[k], d_eff_[k]);
     const NeckLaw* neck_law = neck_laws_.data();
 
-    // Pass 1: pair contacts; the i-side goes straight into particle i.
-#pragma omp parallel for schedule(dynamic, 128) if (n >= kParallelMin)
-    for (std::size_t i = 0; i < n; ++i) {
-        Vec3 fi{}, ti{};
-        const Vec3 xi = x[i], vi = v[i], wi = w[i];
-        const double ri = rad[i], inv_mi = inv_m[i];
-        const PairParameters* row = params + std::size_t(mat[i]) * nm;
-        for (std::uint32_t k = begin[i]; k < begin[i + 1]; ++k) {
-            const std::uint32_t j = partner[k];
-            const Vec3 d = x[j] + shift[image[k]] - xi;
-            const double rj = rad[j], rsum = ri + rj;
-            const double dist2 = norm2(d);
-            const std::uint8_t previous = pc_.state[k];
-            // A bond holds beyond contact (it carries tension); a frictional contact ends there.
-            if (dist2 >= rsum * rsum && previous == kFrictional) {
-                if (pc_.touching[k]) {
-                    pc_.touching[k] = 0;
-                    pc_.tangential[k] = Vec3{};
+    // Pass 1: pair contacts, by blocks of particles. Frictional contacts are gathered into
+    // batches for the vectorised law; necks and bonds are evaluated one by one. Each contact writes
+    // only its own slots (and the torque on i into the block's buffer), so the order of
+    // evaluation does not matter; then each particle of the block sums its i-side in pair order.
+    const std::size_t blocks = (n + kForceBlock - 1) / kForceBlock;
+#pragma omp parallel if (n >= kParallelMin)
+    {
+        FrictionalBatch batch;
+        std::uint32_t batch_pair[FrictionalBatch::kSize];
+        std::vector<Vec3> torque_i;  // torque on i of the block's pairs, by pair - first pair
+        std::uint32_t first = 0;
+        auto flush = [&] {
+            evaluate_frictional_batch(batch, dt);
+            for (int l = 0; l < batch.count; ++l) {
+                const std::uint32_t k = batch_pair[l];
+                pc_.force[k] = {batch.fx[l], batch.fy[l], batch.fz[l]};
+                pc_.torque_j[k] = {batch.tjx[l], batch.tjy[l], batch.tjz[l]};
+                pc_.tangential[k] = {batch.hx[l], batch.hy[l], batch.hz[l]};
+                pc_.normal_elastic[k] = batch.fe[l];
+                pc_.normal_sintering[k] = 0.0;
+                pc_.touching[k] = 1;
+                torque_i[k - first] = {batch.tix[l], batch.tiy[l], batch.tiz[l]};
+            }
+            batch.count = 0;
+        };
+#pragma omp for schedule(dynamic, 1)
+        for (std::size_t blk = 0; blk < blocks; ++blk) {
+            const std::size_t i0 = blk * kForceBlock, i1 = std::min(n, i0 + kForceBlock);
+            first = begin[i0];
+            torque_i.resize(begin[i1] - first);
+            for (std::size_t i = i0; i < i1; ++i) {
+                const Vec3 xi = x[i], vi = v[i], wi = w[i];
+                const double ri = rad[i], inv_mi = inv_m[i];
+                const PairParameters* row = params + std::size_t(mat[i]) * nm;
+                for (std::uint32_t k = begin[i]; k < begin[i + 1]; ++k) {
+                    const std::uint32_t j = partner[k];
+                    const Vec3 d = x[j] + shift[image[k]] - xi;
+                    const double rj = rad[j], rsum = ri + rj;
+                    const double dist2 = norm2(d);
+                    const std::uint8_t previous = pc_.state[k];
+                    // A bond holds beyond contact (it carries tension); a frictional contact ends there.
+                    if (dist2 >= rsum * rsum && previous == kFrictional) {
+                        if (pc_.touching[k]) {
+                            pc_.touching[k] = 0;
+                            pc_.tangential[k] = Vec3{};
+                        }
+                        continue;
+                    }
+                    const std::size_t pair = std::size_t(mat[i]) * nm + mat[j];
+                    const PairParameters& pp = row[mat[j]];
+                    if (previous == kFrictional && !sintering_active_[pair]) {
+                        const int l = batch.count++;
+                        batch_pair[l] = k;
+                        batch.dx[l] = d.x;
+                        batch.dy[l] = d.y;
+                        batch.dz[l] = d.z;
+                        batch.dist2[l] = dist2;
+                        batch.ri[l] = ri;
+                        batch.rj[l] = rj;
+                        const Vec3 dv = v[j] - vi;
+                        batch.dvx[l] = dv.x;
+                        batch.dvy[l] = dv.y;
+                        batch.dvz[l] = dv.z;
+                        batch.wix[l] = wi.x;
+                        batch.wiy[l] = wi.y;
+                        batch.wiz[l] = wi.z;
+                        batch.wjx[l] = w[j].x;
+                        batch.wjy[l] = w[j].y;
+                        batch.wjz[l] = w[j].z;
+                        batch.inv_mi[l] = inv_mi;
+                        batch.inv_mj[l] = inv_m[j];
+                        batch.e_star[l] = pp.e_star;
+                        batch.g_star[l] = pp.g_star;
+                        batch.friction[l] = pp.friction;
+                        batch.damping_ratio[l] = pp.damping_ratio;
+                        const Vec3& h = pc_.tangential[k];
+                        batch.hx[l] = h.x;
+                        batch.hy[l] = h.y;
+                        batch.hz[l] = h.z;
+                        if (batch.count == FrictionalBatch::kSize) flush();
+                        continue;
+                    }
+                    const double dist = std::sqrt(dist2);
+                    const double inv_dist = 1.0 / dist;
+                    const Vec3 nrm = inv_dist * d;
+                    const double u = rsum - dist;
+                    // Contact point on the radical plane of the two spheres.
+                    const double di = std::clamp(0.5 * (dist + (ri * ri - rj * rj) * inv_dist), 0.0, dist);
+                    const double dj = dist - di;
+                    const Vec3 vrel = v[j] - vi - cross(di * wi + dj * w[j], nrm);
+                    const double vn = dot(vrel, nrm);
+                    const Vec3 vt = vrel - vn * nrm;
+                    const double inv_rsum = 1.0 / rsum;
+                    const double r_star = ri * rj * inv_rsum;
+                    const double m_star = 1.0 / (inv_mi + inv_m[j]);
+                    Vec3& hist = pc_.tangential[k];
+                    rotate_history_into_plane(hist, nrm);
+                    // Regime: a touching pair sinters while the pair is above its onset; a sintered
+                    // pair below the onset is a cohesive bond.
+                    std::uint8_t state = previous;
+                    if (sintering_active_[pair]) {
+                        state = kNeck;
+                    } else if (state == kNeck) {
+                        state = kBond;
+                    }
+                    if (state != previous) hist = Vec3{};  // each regime starts its own shear history
+                    double fn_total = 0.0, fn_elastic = 0.0, fn_sintering = 0.0;
+                    Vec3 ft;
+                    if (state == kNeck) {
+                        const SinteringConfig& sc = *sintering_[pair];
+                        const NeckLaw& law = neck_law[pair];
+                        const double d_eff = law.d_eff;
+                        const NeckPair np{pp.e_star, r_star, sc.driving_force_radius_min ? std::min(ri, rj) : r_star,
+                                          std::min(ri, rj), d_eff};
+                        const NeckState old{pc_.viscous_overlap[k] * rsum, pc_.neck_radius[k] * rsum};
+                        const NeckStep step = advance_neck(law, np, u, dt, old);
+                        pc_.viscous_overlap[k] = step.state.viscous_overlap * inv_rsum;
+                        // A neck that did not grow keeps its stored radius to the bit.
+                        if (step.state.neck_radius != old.neck_radius)
+                            pc_.neck_radius[k] = step.state.neck_radius * inv_rsum;
+                        // Numerical dashpot on the spring branch only (design B.2): c_n (du/dt - du_v/dt).
+                        const double c_n = 2.0 * pp.damping_ratio * std::sqrt(m_star * step.stiffness);
+                        fn_elastic = step.force.maxwell;
+                        fn_sintering = step.force.sintering;
+                        fn_total = step.force.total + c_n * (-vn - step.viscous_rate);
+                        const double a = step.state.neck_radius;
+                        ft = neck_tangential_force(bonded_tangential_stiffness(pp.g_star, a),
+                                                   viscous_tangential_coefficient(law, kDefaultTangentialViscosityRatio,
+                                                                                  a, r_star),
+                                                   vt, dt, hist);
+                    } else {
+                        // A bond (a frictional pair never gets here: it goes to the batch).
+                        const BondNormalForce bn =
+                            cohesive_bond_normal(pp.e_star, r_star, u, pc_.viscous_overlap[k] * rsum);
+                        const double c_n = 2.0 * pp.damping_ratio * std::sqrt(m_star * bn.stiffness);
+                        fn_elastic = bn.force;
+                        fn_total = bn.force - c_n * vn;
+                        const double a = pc_.neck_radius[k] * rsum;
+                        const double k_t = bonded_tangential_stiffness(pp.g_star, a);
+                        ft = bonded_tangential_force(pp.g_star, a, vt, dt, hist) +
+                             (2.0 * pp.damping_ratio * std::sqrt(m_star * k_t)) * vt;
+                    }
+                    const Vec3 nxf = cross(nrm, ft);
+                    pc_.force[k] = ft - fn_total * nrm;
+                    pc_.torque_j[k] = dj * nxf;
+                    pc_.normal_elastic[k] = fn_elastic;
+                    pc_.normal_sintering[k] = fn_sintering;
+                    pc_.state[k] = state;
+                    pc_.touching[k] = 1;
+                    torque_i[k - first] = di * nxf;
                 }
-                continue;
             }
-            const double dist = std::sqrt(dist2);
-            const double inv_dist = 1.0 / dist;
-            const Vec3 nrm = inv_dist * d;
-            const double u = rsum - dist;
-            // Contact point on the radical plane of the two spheres.
-            const double di = std::clamp(0.5 * (dist + (ri * ri - rj * rj) * inv_dist), 0.0, dist);
-            const double dj = dist - di;
-            const Vec3 vrel = v[j] - vi - cross(di * wi + dj * w[j], nrm);
-            const double vn = dot(vrel, nrm);
-            const Vec3 vt = vrel - vn * nrm;
-            const double inv_rsum = 1.0 / rsum;
-            const double r_star = ri * rj * inv_rsum;
-            const double m_star = 1.0 / (inv_mi + inv_m[j]);
-            const std::size_t pair = std::size_t(mat[i]) * nm + mat[j];
-            const PairParameters& pp = row[mat[j]];
-            Vec3& hist = pc_.tangential[k];
-            rotate_history_into_plane(hist, nrm);
-            // Regime: a touching pair sinters while the pair is above its onset; a sintered pair
-            // below the onset is a cohesive bond.
-            std::uint8_t state = previous;
-            if (sintering_active_[pair]) {
-                state = kNeck;
-            } else if (state == kNeck) {
-                state = kBond;
+            if (batch.count > 0) flush();
+            for (std::size_t i = i0; i < i1; ++i) {
+                Vec3 fi{}, ti{};
+                for (std::uint32_t k = begin[i]; k < begin[i + 1]; ++k) {
+                    if (!pc_.touching[k]) continue;
+                    fi += pc_.force[k];
+                    ti += torque_i[k - first];
+                }
+                p_.f[i] = fi;
+                p_.t[i] = ti;
             }
-            if (state != previous) hist = Vec3{};  // each regime starts its own shear history
-            double fn_total = 0.0, fn_elastic = 0.0, fn_sintering = 0.0;
-            Vec3 ft;
-            if (state == kFrictional) {
-                const double root = contact_root(r_star, u);
-                const NormalForce fn = kelvin_voigt_normal_root(pp, root, m_star, u, -vn);
-                ft = mindlin_coulomb_tangential_root(pp, root, m_star, fn.total, vt, dt, hist);
-                fn_total = fn.total;
-                fn_elastic = fn.elastic;
-            } else if (state == kNeck) {
-                const SinteringConfig& sc = *sintering_[pair];
-                const NeckLaw& law = neck_law[pair];
-                const double d_eff = law.d_eff;
-                const NeckPair np{pp.e_star, r_star, sc.driving_force_radius_min ? std::min(ri, rj) : r_star, std::min(ri, rj),
-                                  d_eff};
-                const NeckState old{pc_.viscous_overlap[k] * rsum, pc_.neck_radius[k] * rsum};
-                const NeckStep step = advance_neck(law, np, u, dt, old);
-                pc_.viscous_overlap[k] = step.state.viscous_overlap * inv_rsum;
-                // A neck that did not grow keeps its stored radius to the bit.
-                if (step.state.neck_radius != old.neck_radius) pc_.neck_radius[k] = step.state.neck_radius * inv_rsum;
-                // Numerical dashpot on the spring branch only (design B.2): c_n (du/dt - du_v/dt).
-                const double c_n = 2.0 * pp.damping_ratio * std::sqrt(m_star * step.stiffness);
-                fn_elastic = step.force.maxwell;
-                fn_sintering = step.force.sintering;
-                fn_total = step.force.total + c_n * (-vn - step.viscous_rate);
-                const double a = step.state.neck_radius;
-                ft = neck_tangential_force(bonded_tangential_stiffness(pp.g_star, a),
-                                           viscous_tangential_coefficient(law, kDefaultTangentialViscosityRatio, a,
-                                                                          r_star),
-                                           vt, dt, hist);
-            } else {
-                const BondNormalForce b = cohesive_bond_normal(pp.e_star, r_star, u, pc_.viscous_overlap[k] * rsum);
-                const double c_n = 2.0 * pp.damping_ratio * std::sqrt(m_star * b.stiffness);
-                fn_elastic = b.force;
-                fn_total = b.force - c_n * vn;
-                const double a = pc_.neck_radius[k] * rsum;
-                const double k_t = bonded_tangential_stiffness(pp.g_star, a);
-                ft = bonded_tangential_force(pp.g_star, a, vt, dt, hist) +
-                     (2.0 * pp.damping_ratio * std::sqrt(m_star * k_t)) * vt;
-            }
-            const Vec3 f = ft - fn_total * nrm;
-            const Vec3 nxf = cross(nrm, ft);
-            fi += f;
-            ti += di * nxf;
-            pc_.force[k] = f;
-            pc_.torque_j[k] = dj * nxf;
-            pc_.normal_elastic[k] = fn_elastic;
-            pc_.normal_sintering[k] = fn_sintering;
-            pc_.state[k] = state;
-            pc_.touching[k] = 1;
         }
-        p_.f[i] = fi;
-        p_.t[i] = ti;
     }
 
     // Pass 2: each particle adds the pairs where it is j, then its walls, then gravity.
     const std::uint32_t* tb = pairs_.as_partner_begin.data();
     const std::uint32_t* tp = pairs_.as_partner.data();
     const Vec3 g = gravity_;
-#pragma omp parallel for schedule(static) if (n >= kParallelMin)
+    const double alpha = case_.simulation.local_damping;
+    double z = 0.0;
+#pragma omp parallel for schedule(static) reduction(+ : z) if (n >= kParallelMin)
     for (std::size_t i = 0; i < n; ++i) {
         Vec3 fi = p_.f[i], ti = p_.t[i];
         for (std::uint32_t s = tb[i]; s < tb[i + 1]; ++s) {
@@ -644,6 +731,12 @@ void Simulation::compute_forces() {
         fi += p_.mass[i] * g;
         p_.f[i] = fi;
         p_.t[i] = ti;
+        if (!kick) continue;
+        const Vec3 vi = p_.v[i] + (half_dt * p_.inv_mass[i]) * damped(fi, p_.v[i], alpha);
+        const Vec3 wi = p_.w[i] + (half_dt * p_.inv_inertia[i]) * damped(ti, p_.w[i], alpha);
+        p_.v[i] = vi;
+        p_.w[i] = wi;
+        z += (((vi.x + vi.y) + (vi.z + wi.x)) + (wi.y + wi.z)) * 0.0;
     }
 
     // Wall reactions (deterministic sums over particles).
@@ -681,31 +774,19 @@ void Simulation::compute_forces() {
         wall.contact_mass = a.mass;
         wall.contacts = a.contacts;
     }
+    return z;
 }
 
-namespace {
-
-// Cundall's local damping: each component of the force loses alpha of its magnitude against the
-// velocity, f_k - alpha |f_k| sgn(v_k). It removes the energy of oscillations (also of the slow
-// rigid-body modes of a mass-scaled specimen between its walls) in proportion to the unbalanced
-// force, so a specimen that creeps steadily (zero net force) feels none of it, unlike a viscous
-// damper, which would drag on the creep of the scaled masses.
-inline double damped(double f, double v, double alpha) {
-    return v > 0.0 ? f - alpha * std::abs(f) : v < 0.0 ? f + alpha * std::abs(f) : f;
-}
-inline Vec3 damped(const Vec3& f, const Vec3& v, double alpha) {
-    if (alpha == 0.0) return f;
-    return {damped(f.x, v.x, alpha), damped(f.y, v.y, alpha), damped(f.z, v.z, alpha)};
-}
-
-}  // namespace
 
 void Simulation::advance(double dt) {
     const std::size_t n = p_.size();
     last_dt_ = dt;
     const double h = 0.5 * dt;
     const double alpha = case_.simulation.local_damping;
-#pragma omp parallel for schedule(static) if (n >= kParallelMin)
+    // Half kick and drift; the same loop measures how far the particles went since the last
+    // neighbour build (needs_rebuild, without a pass of its own).
+    double max_d2 = 0.0, max_dr = 0.0;
+#pragma omp parallel for schedule(static) reduction(max : max_d2, max_dr) if (n >= kParallelMin)
     for (std::size_t i = 0; i < n; ++i) {
         const Vec3 dv = (h * p_.inv_mass[i]) * damped(p_.f[i], p_.v[i], alpha);
         const Vec3 dw = (h * p_.inv_inertia[i]) * damped(p_.t[i], p_.w[i], alpha);
@@ -714,31 +795,25 @@ void Simulation::advance(double dt) {
         p_.x[i] += dt * p_.v[i];
         p_.v_contact[i] = p_.v[i] + dv;
         p_.w_contact[i] = p_.w[i] + dw;
+        max_d2 = std::max(max_d2, norm2(p_.x[i] - p_.x_at_build[i]));
+        max_dr = std::max(max_dr, p_.radius[i] - p_.radius_at_build[i]);
     }
     for (auto& w : walls_) {
         w.point += dt * w.velocity;
         if (!w.is_plane()) w.mechanical_radius += dt * w.radial_velocity;
     }
     time_ += dt;
-    update_temperature();
-    if (needs_rebuild()) rebuild();
-    compute_forces();
-    // The guard against non-finite values rides on the last pass over the particles: a finite
-    // velocity times 0 is 0, inf or NaN times 0 is NaN, so the sum below is exactly 0, in any order
-    // and for any number of threads, unless a velocity is not finite (or so large that the sum of
-    // its components overflows). A non-finite force or torque makes the velocity non-finite, and
-    // positions change only by dt v, so v and w cover the whole state. It costs about 6
-    // instructions per particle and step, under 1 % of a step (docs/reliability.md).
-    double z = 0.0;
-#pragma omp parallel for schedule(static) reduction(+ : z) if (n >= kParallelMin)
-    for (std::size_t i = 0; i < n; ++i) {
-        const Vec3 vi = p_.v[i] + (h * p_.inv_mass[i]) * damped(p_.f[i], p_.v[i], alpha);
-        const Vec3 wi = p_.w[i] + (h * p_.inv_inertia[i]) * damped(p_.t[i], p_.w[i], alpha);
-        p_.v[i] = vi;
-        p_.w[i] = wi;
-        z += (((vi.x + vi.y) + (vi.z + wi.x)) + (wi.y + wi.z)) * 0.0;
-    }
-    const bool bad = z != 0.0;
+    // New radii (a temperature step) are measured again.
+    if (update_temperature()) max_dr = max_radius_growth();
+    if (std::sqrt(max_d2) + max_dr > 0.5 * skin_) rebuild();
+    // The second half kick rides on the last pass of the forces. The guard against non-finite
+    // values rides on it too: a finite velocity times 0 is 0, inf or NaN times 0 is NaN, so the
+    // sum it returns is exactly 0, in any order and for any number of threads, unless a velocity
+    // is not finite (or so large that the sum of its components overflows). A non-finite force or
+    // torque makes the velocity non-finite, and positions change only by dt v, so v and w cover
+    // the whole state. It costs about 6 instructions per particle and step, under 1 % of a step
+    // (docs/reliability.md).
+    const bool bad = compute_forces(true, h) != 0.0;
     update_servos(dt);
     ++steps_;
     if (bad) fail_non_finite();

@@ -184,14 +184,18 @@ private:
     // Names the first particle with a non-finite state (and its contact whose force is not
     // finite) and throws RuntimeFailure; advance() calls it when its check finds one.
     [[noreturn]] void fail_non_finite() const;
-    void update_temperature();
+    // Returns whether the radii (and masses) were recomputed.
+    bool update_temperature();
     void choose_mass_scaling();
     double rayleigh_mass_scale(std::size_t i) const;
     void note_mass_scaling_range();
     void contact_stiffness_sums(std::vector<double>& kn, std::vector<double>& kt) const;
-    bool needs_rebuild() const;
+    // Largest growth of a radius since the last neighbour build [m].
+    double max_radius_growth() const;
     void rebuild();
-    void compute_forces();
+    // Forces and torques of the current state; with `kick` also the second half kick
+    // v += half_dt F/m, and then returns 0, or NaN when a velocity is not finite.
+    double compute_forces(bool kick = false, double half_dt = 0.0);
     void update_servos(double dt);
     double stage_fraction() const;
     void axial_extent(const Vec3& axis, double& lo, double& hi) const;

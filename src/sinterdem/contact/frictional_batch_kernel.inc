@@ -1,0 +1,87 @@
+// Body of the batched frictional law, compiled once per instruction set (frictional_batch_*.cpp).
+// Only builtins and local code here: nothing with external linkage may come from a header, or
+// the linker could pick a copy built for the wider instruction set. Kept operation for operation
+// equal to hertz_mindlin.hpp (and the geometry of Simulation::compute_forces).
+
+void SDEM_BATCH_KERNEL(FrictionalBatch& b, double dt) {
+    const int n = b.count;
+#pragma omp simd
+    for (int l = 0; l < n; ++l) {
+        // Geometry: unit normal i -> j, overlap, contact point on the radical plane.
+        const double dist = __builtin_sqrt(b.dist2[l]);
+        const double inv_dist = 1.0 / dist;
+        const double nx = inv_dist * b.dx[l], ny = inv_dist * b.dy[l], nz = inv_dist * b.dz[l];
+        const double ri = b.ri[l], rj = b.rj[l];
+        const double u = (ri + rj) - dist;
+        const double c = 0.5 * (dist + (ri * ri - rj * rj) * inv_dist);
+        const double c0 = c < 0.0 ? 0.0 : c;  // std::clamp(c, 0, dist) = min(max(c, 0), dist)
+        const double di = dist < c0 ? dist : c0;
+        const double dj = dist - di;
+        // Relative velocity at the contact point, normal and tangential parts.
+        const double ax = di * b.wix[l] + dj * b.wjx[l];
+        const double ay = di * b.wiy[l] + dj * b.wjy[l];
+        const double az = di * b.wiz[l] + dj * b.wjz[l];
+        const double vrx = b.dvx[l] - (ay * nz - az * ny);
+        const double vry = b.dvy[l] - (az * nx - ax * nz);
+        const double vrz = b.dvz[l] - (ax * ny - ay * nx);
+        const double vn = vrx * nx + vry * ny + vrz * nz;
+        const double vtx = vrx - vn * nx, vty = vry - vn * ny, vtz = vrz - vn * nz;
+        const double inv_rsum = 1.0 / (ri + rj);
+        const double r_star = ri * rj * inv_rsum;
+        const double m_star = 1.0 / (b.inv_mi[l] + b.inv_mj[l]);
+        // rotate_history_into_plane.
+        double hx = b.hx[l], hy = b.hy[l], hz = b.hz[l];
+        const double len2 = hx * hx + hy * hy + hz * hz;
+        const double hn = hx * nx + hy * ny + hz * nz;
+        const double px = hx - hn * nx, py = hy - hn * ny, pz = hz - hn * nz;
+        const double new2 = px * px + py * py + pz * pz;
+        const double keep = __builtin_sqrt(len2 / new2);
+        const bool rotate = len2 != 0.0, rescale = new2 > 0.0;
+        hx = rotate ? (rescale ? px * keep : px) : hx;
+        hy = rotate ? (rescale ? py * keep : py) : hy;
+        hz = rotate ? (rescale ? pz * keep : pz) : hz;
+        // kelvin_voigt_normal_root.
+        const double root = __builtin_sqrt(r_star * u);
+        const double zeta = b.damping_ratio[l];
+        const double k_n = 2.0 * b.e_star[l] * root;
+        const double elastic = (2.0 / 3.0) * k_n * u;
+        const double damping = 2.0 * zeta * __builtin_sqrt(m_star * k_n) * -vn;
+        const double total = elastic + damping;
+        const double fn = total < 0.0 ? 0.0 : total;  // std::max(total, 0.0)
+        // mindlin_coulomb_tangential_root.
+        const double k_t = 8.0 * b.g_star[l] * root;
+        const double c_t = 2.0 * zeta * __builtin_sqrt(m_star * k_t);
+        hx = hx + dt * vtx;
+        hy = hy + dt * vty;
+        hz = hz + dt * vtz;
+        double ftx = k_t * hx + c_t * vtx, fty = k_t * hy + c_t * vty, ftz = k_t * hz + c_t * vtz;
+        const double cap = b.friction[l] * fn;
+        const double f2 = ftx * ftx + fty * fty + ftz * ftz;
+        const bool slide = f2 > cap * cap;
+        const double s = cap / __builtin_sqrt(f2);
+        const double sx = ftx * s, sy = fty * s, sz = ftz * s;
+        const double inv_kt = 1.0 / k_t;
+        const bool spring = k_t > 0.0;
+        hx = slide ? (spring ? inv_kt * sx : 0.0) : hx;
+        hy = slide ? (spring ? inv_kt * sy : 0.0) : hy;
+        hz = slide ? (spring ? inv_kt * sz : 0.0) : hz;
+        ftx = slide ? sx : ftx;
+        fty = slide ? sy : fty;
+        ftz = slide ? sz : ftz;
+        b.hx[l] = hx;
+        b.hy[l] = hy;
+        b.hz[l] = hz;
+        // Force on i, and n x F_t for the torques.
+        b.fx[l] = ftx - fn * nx;
+        b.fy[l] = fty - fn * ny;
+        b.fz[l] = ftz - fn * nz;
+        const double qx = ny * ftz - nz * fty, qy = nz * ftx - nx * ftz, qz = nx * fty - ny * ftx;
+        b.tix[l] = di * qx;
+        b.tiy[l] = di * qy;
+        b.tiz[l] = di * qz;
+        b.tjx[l] = dj * qx;
+        b.tjy[l] = dj * qy;
+        b.tjz[l] = dj * qz;
+        b.fe[l] = elastic;
+    }
+}
