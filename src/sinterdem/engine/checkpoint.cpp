@@ -286,9 +286,7 @@ struct CheckpointAccess {
         }
         rd.expect_tag("END.");
 
-        s.index_of_id_.clear();
-        s.index_of_id_.reserve(n);
-        for (std::size_t i = 0; i < n; ++i) s.index_of_id_[p.id[i]] = static_cast<std::uint32_t>(i);
+        s.index_stale_ = true;
     }
 };
 

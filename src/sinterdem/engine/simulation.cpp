@@ -37,7 +37,9 @@ constexpr std::size_t kForceBlock = 64;
 template <class T>
 void permute(std::vector<T>& a, const std::vector<std::uint32_t>& order) {
     std::vector<T> b(a.size());
-    for (std::size_t k = 0; k < order.size(); ++k) b[k] = a[order[k]];
+    const std::size_t n = order.size();
+#pragma omp parallel for schedule(static) if (n >= kParallelMin)
+    for (std::size_t k = 0; k < n; ++k) b[k] = a[order[k]];
     a.swap(b);
 }
 
@@ -190,6 +192,13 @@ Simulation::Simulation(const Case& c) : case_(c) {
 }
 
 std::int64_t Simulation::index_of(std::int64_t id) const {
+    // Rebuilt on demand: every neighbour build reorders the particles.
+    if (index_stale_) {
+        index_of_id_.clear();
+        index_of_id_.reserve(p_.size());
+        for (std::size_t i = 0; i < p_.size(); ++i) index_of_id_[p_.id[i]] = static_cast<std::uint32_t>(i);
+        index_stale_ = false;
+    }
     auto it = index_of_id_.find(id);
     return it == index_of_id_.end() ? -1 : static_cast<std::int64_t>(it->second);
 }
@@ -395,28 +404,14 @@ double Simulation::max_radius_growth() const {
 
 void Simulation::rebuild() {
     const std::size_t n = p_.size(), nw = walls_.size();
-    for (auto& x : p_.x) box_.wrap(x);
-
-    // Contacts that touch now, to be carried over to the new list.
-    struct Carried {
-        std::uint32_t i, j;
-        Vec3 tangential;
-        double viscous_overlap, neck_radius;
-        std::uint8_t state;
-    };
-    std::vector<Carried> old;
-    for (std::size_t i = 0; i < pairs_.begin.size() - (pairs_.begin.empty() ? 0 : 1); ++i)
-        for (std::uint32_t k = pairs_.begin[i]; k < pairs_.begin[i + 1]; ++k)
-            if (pc_.touching[k] || pc_.state[k] != kFrictional)
-                old.push_back({static_cast<std::uint32_t>(i), pairs_.partner[k], pc_.tangential[k],
-                               pc_.viscous_overlap[k], pc_.neck_radius[k], pc_.state[k]});
+    const bool parallel = n >= kParallelMin;
+#pragma omp parallel for schedule(static) if (parallel)
+    for (std::size_t i = 0; i < n; ++i) box_.wrap(p_.x[i]);
 
     double max_r = 0.0;
     for (double r : p_.radius) max_r = std::max(max_r, r);
     grid_ = make_grid(box_, p_.x, 2.0 * max_r + skin_);
     const std::vector<std::uint32_t> order = sort_by_cell(grid_, p_.x);
-    std::vector<std::uint32_t> new_of_old(n);
-    for (std::size_t k = 0; k < n; ++k) new_of_old[order[k]] = static_cast<std::uint32_t>(k);
 
     permute(p_.id, order);
     permute(p_.material, order);
@@ -440,42 +435,59 @@ void Simulation::rebuild() {
     permute_rows(wc_.normal, order, nw);
     permute_rows(wc_.touching, order, nw);
 
+    // The old list and its contacts stay until their history is carried over; the arrays of the
+    // list before are reused, so only their growth is zero-filled.
+    std::swap(pairs_, pairs_before_);
+    std::swap(pc_, pc_before_);
     build_pair_list(grid_, box_, p_.x, p_.radius, skin_, pairs_);
-    pc_.resize(pairs_.size());
+    const std::size_t m = pairs_.size();
+    pc_.tangential.resize(m);
+    pc_.force.resize(m);
+    pc_.torque_j.resize(m);
+    pc_.normal_elastic.resize(m);
+    pc_.normal_sintering.resize(m);
+    pc_.touching.resize(m);
+    pc_.state.resize(m);
+    pc_.viscous_overlap.resize(m);
+    pc_.neck_radius.resize(m);
 
-    // Carry the history by the new lower index: i's old contacts, with the partner's new index and
-    // the tangential displacement oriented as "j relative to i".
-    std::vector<std::uint32_t> start(n + 1, 0);
-    for (const auto& c : old) ++start[std::min(new_of_old[c.i], new_of_old[c.j]) + 1];
-    for (std::size_t i = 0; i < n; ++i) start[i + 1] += start[i];
-    std::vector<std::uint32_t> fill(start.begin(), start.end() - 1);
-    std::vector<std::uint32_t> partner(old.size());
-    std::vector<Carried> history(old.size());
-    for (const auto& c : old) {
-        const std::uint32_t a = new_of_old[c.i], b = new_of_old[c.j];
-        const std::uint32_t lo = std::min(a, b), slot = fill[lo]++;
-        partner[slot] = std::max(a, b);
-        history[slot] = c;
-        if (a > b) history[slot].tangential = -c.tangential;  // now seen from the other partner
-    }
-#pragma omp parallel for schedule(static) if (n >= kParallelMin)
-    for (std::size_t i = 0; i < n; ++i)
-        for (std::uint32_t k = pairs_.begin[i]; k < pairs_.begin[i + 1]; ++k)
-            for (std::uint32_t s = start[i]; s < start[i + 1]; ++s)
-                if (partner[s] == pairs_.partner[k]) {
-                    pc_.tangential[k] = history[s].tangential;
-                    pc_.viscous_overlap[k] = history[s].viscous_overlap;
-                    pc_.neck_radius[k] = history[s].neck_radius;
-                    pc_.state[k] = history[s].state;
+    // Every new pair starts fresh, unless the pair touched or had sintered in the old list: then
+    // its history comes along, the tangential displacement oriented as "j relative to i" for the
+    // new lower index. The old list holds a pair at its lower old index.
+    const PairList& old = pairs_before_;
+    const PairContacts& oc = pc_before_;
+    const bool have_old = old.begin.size() == n + 1;
+#pragma omp parallel for schedule(static) if (parallel)
+    for (std::size_t i = 0; i < n; ++i) {
+        const std::uint32_t a = order[i];
+        for (std::uint32_t k = pairs_.begin[i]; k < pairs_.begin[i + 1]; ++k) {
+            const std::uint32_t b = order[pairs_.partner[k]];
+            const std::uint32_t lo = std::min(a, b), hi = std::max(a, b);
+            pc_.tangential[k] = Vec3{};
+            pc_.force[k] = Vec3{};
+            pc_.torque_j[k] = Vec3{};
+            pc_.normal_elastic[k] = 0.0;
+            pc_.normal_sintering[k] = 0.0;
+            pc_.touching[k] = 0;
+            pc_.state[k] = kFrictional;
+            pc_.viscous_overlap[k] = 0.0;
+            pc_.neck_radius[k] = 0.0;
+            if (!have_old) continue;
+            for (std::uint32_t q = old.begin[lo]; q < old.begin[lo + 1]; ++q)
+                if (old.partner[q] == hi && (oc.touching[q] || oc.state[q] != kFrictional)) {
+                    pc_.tangential[k] = a < b ? oc.tangential[q] : -oc.tangential[q];
+                    pc_.viscous_overlap[k] = oc.viscous_overlap[q];
+                    pc_.neck_radius[k] = oc.neck_radius[q];
+                    pc_.state[k] = oc.state[q];
                     pc_.touching[k] = 1;
                     break;
                 }
+        }
+    }
 
     p_.x_at_build = p_.x;
     p_.radius_at_build = p_.radius;
-    index_of_id_.clear();
-    index_of_id_.reserve(n);
-    for (std::size_t i = 0; i < n; ++i) index_of_id_[p_.id[i]] = static_cast<std::uint32_t>(i);
+    index_stale_ = true;
     ++builds_;
 }
 

@@ -218,6 +218,8 @@ private:
     CellGrid grid_;
     PairList pairs_;
     PairContacts pc_;
+    PairList pairs_before_;  // the list before the last build, and its contacts (rebuild)
+    PairContacts pc_before_;
     WallContacts wc_;
     double skin_ = 0.0, max_radius0_ = 0.0, mass_scaling_ = 1.0, mass_scaling_min_ = 1.0;
     double auto_target_step_ = 0.0;  // [s], the step "auto" mass scaling aims at
@@ -227,7 +229,8 @@ private:
     double stage_t0_ = 0.0;
     std::size_t stage_ = 0;
     std::uint64_t steps_ = 0, builds_ = 0;
-    std::unordered_map<std::int64_t, std::uint32_t> index_of_id_;
+    mutable std::unordered_map<std::int64_t, std::uint32_t> index_of_id_;
+    mutable bool index_stale_ = true;
     Vec3 gravity_{};
 };
 

@@ -62,10 +62,9 @@ std::vector<std::uint32_t> sort_by_cell(CellGrid& grid, std::span<const Vec3> x)
     const std::size_t n = x.size(), nc = grid.cell_count();
     std::vector<std::uint32_t> cell(n);
     grid.cell_start.assign(nc + 1, 0);
-    for (std::size_t i = 0; i < n; ++i) {
-        cell[i] = static_cast<std::uint32_t>(grid.index(grid.coords(x[i])));
-        ++grid.cell_start[cell[i] + 1];
-    }
+#pragma omp parallel for schedule(static) if (n >= kParallelMin)
+    for (std::size_t i = 0; i < n; ++i) cell[i] = static_cast<std::uint32_t>(grid.index(grid.coords(x[i])));
+    for (std::size_t i = 0; i < n; ++i) ++grid.cell_start[cell[i] + 1];
     for (std::size_t c = 0; c < nc; ++c) grid.cell_start[c + 1] += grid.cell_start[c];
     std::vector<std::uint32_t> fill(grid.cell_start.begin(), grid.cell_start.end() - 1);
     std::vector<std::uint32_t> order(n);
