@@ -547,8 +547,7 @@ double Simulation::compute_forces(bool kick, double half_dt) {
                 pc_.force[k] = {batch.fx[l], batch.fy[l], batch.fz[l]};
                 pc_.torque_j[k] = {batch.tjx[l], batch.tjy[l], batch.tjz[l]};
                 pc_.tangential[k] = {batch.hx[l], batch.hy[l], batch.hz[l]};
-                pc_.normal_elastic[k] = batch.fe[l];
-                pc_.normal_sintering[k] = 0.0;
+                pc_.normal_elastic[k] = batch.fe[l];  // (normal_sintering: 0 in this regime, never set)
                 pc_.touching[k] = 1;
                 torque_i[k - first] = {batch.tix[l], batch.tiy[l], batch.tiz[l]};
             }
@@ -571,6 +570,10 @@ double Simulation::compute_forces(bool kick, double half_dt) {
                     const std::uint8_t previous = pc_.state[k];
                     // A bond holds beyond contact (it carries tension); a frictional contact ends there.
                     if (dist2 >= rsum * rsum && previous == kFrictional) {
+                        // Zero for j, which pass 2 then adds without a test: subtracting +0 and
+                        // adding -0 change no value.
+                        pc_.force[k] = Vec3{};
+                        pc_.torque_j[k] = Vec3{-0.0, -0.0, -0.0};
                         if (pc_.touching[k]) {
                             pc_.touching[k] = 0;
                             pc_.tangential[k] = Vec3{};
@@ -706,7 +709,6 @@ double Simulation::compute_forces(bool kick, double half_dt) {
         Vec3 fi = p_.f[i], ti = p_.t[i];
         for (std::uint32_t s = tb[i]; s < tb[i + 1]; ++s) {
             const std::uint32_t k = tp[s];
-            if (!pc_.touching[k]) continue;
             fi -= pc_.force[k];
             ti += pc_.torque_j[k];
         }
