@@ -1,11 +1,14 @@
-// Cost of one frictional contact evaluation (normal + tangential law), without memory traffic, and
+// Cost of one frictional contact evaluation (normal + tangential law), without memory traffic, one
+// by one and in the engine's batches (contact/frictional_batch.hpp, baseline and AVX2 builds), and
 // of one backward-Euler Maxwell step of a sintering neck by the ratio β of spring to dashpot.
 #include <benchmark/benchmark.h>
 
 #include <cmath>
+#include <cstdint>
 #include <random>
 #include <vector>
 
+#include "sinterdem/contact/frictional_batch.hpp"
 #include "sinterdem/contact/hertz_mindlin.hpp"
 #include "sinterdem/contact/sintering.hpp"
 
@@ -23,6 +26,36 @@ static void BM_HertzMindlinContact(benchmark::State& state) {
     }
 }
 BENCHMARK(BM_HertzMindlinContact);
+
+// A full batch of frictional contacts (a third of them sliding), re-evaluated each iteration
+// (items: contacts). state.range(0): 0 = baseline build, 1 = AVX2 build.
+static void BM_FrictionalBatch(benchmark::State& state) {
+    if (state.range(0) == 1 && !sdem::detail::has_avx2()) {
+        state.SkipWithError("no AVX2 on this processor");
+        return;
+    }
+    auto kernel = state.range(0) == 1 ? sdem::detail::frictional_batch_avx2 : sdem::detail::frictional_batch_base;
+    sdem::FrictionalBatch b;
+    b.count = sdem::FrictionalBatch::kSize;
+    std::mt19937_64 rng(7);
+    std::uniform_real_distribution<double> u(-1.0, 1.0);
+    for (int l = 0; l < b.count; ++l) {
+        b.ri[l] = b.rj[l] = 5e-6;
+        b.dx[l] = 1e-5 * (1.0 - 1e-3), b.dy[l] = 0.0, b.dz[l] = 0.0;
+        b.dist2[l] = b.dx[l] * b.dx[l];
+        b.dvx[l] = 1e-3 * u(rng), b.dvy[l] = 1e-2 * u(rng), b.dvz[l] = 1e-2 * u(rng);
+        b.wix[l] = b.wiy[l] = b.wiz[l] = b.wjx[l] = b.wjy[l] = b.wjz[l] = 10.0 * u(rng);
+        b.inv_mi[l] = b.inv_mj[l] = 1e11;
+        b.e_star[l] = 103.5e9, b.g_star[l] = 39.0e9, b.friction[l] = 0.3, b.damping_ratio[l] = 0.2;
+        b.hx[l] = 0.0, b.hy[l] = (l % 3 == 0 ? 1e-7 : 1e-10), b.hz[l] = 0.0;
+    }
+    for (auto _ : state) {
+        kernel(b, 1e-9);
+        benchmark::DoNotOptimize(b.fx[0]);
+    }
+    state.SetItemsProcessed(static_cast<std::int64_t>(state.iterations()) * b.count);
+}
+BENCHMARK(BM_FrictionalBatch)->Arg(0)->Arg(1);
 
 // state.range(0) = 10 log10 β: 4096 independent NiAl necks (E* 103.5 GPa, R* 2.5 µm, dt 10 ms)
 // with β spread over a factor 4 around the value, stepped each iteration (items: Maxwell steps).

@@ -539,6 +539,7 @@ double Simulation::compute_forces(bool kick, double half_dt) {
         FrictionalBatch batch;
         std::uint32_t batch_pair[FrictionalBatch::kSize];
         std::vector<Vec3> torque_i;  // torque on i of the block's pairs, by pair - first pair
+        bool waits[kForceBlock];     // the particle's i-side waits for the batch
         std::uint32_t first = 0;
         auto flush = [&] {
             evaluate_frictional_batch(batch, dt);
@@ -559,6 +560,9 @@ double Simulation::compute_forces(bool kick, double half_dt) {
             first = begin[i0];
             torque_i.resize(begin[i1] - first);
             for (std::size_t i = i0; i < i1; ++i) {
+                // A particle without batched contacts (all necks or bonds) sums its i-side at once.
+                Vec3 fi{}, ti{};
+                bool batched = false;
                 const Vec3 xi = x[i], vi = v[i], wi = w[i];
                 const double ri = rad[i], inv_mi = inv_m[i];
                 const PairParameters* row = params + std::size_t(mat[i]) * nm;
@@ -583,6 +587,7 @@ double Simulation::compute_forces(bool kick, double half_dt) {
                     const std::size_t pair = std::size_t(mat[i]) * nm + mat[j];
                     const PairParameters& pp = row[mat[j]];
                     if (previous == kFrictional && !sintering_active_[pair]) {
+                        batched = true;
                         const int l = batch.count++;
                         batch_pair[l] = k;
                         batch.dx[l] = d.x;
@@ -682,10 +687,17 @@ double Simulation::compute_forces(bool kick, double half_dt) {
                     pc_.state[k] = state;
                     pc_.touching[k] = 1;
                     torque_i[k - first] = di * nxf;
+                    fi += pc_.force[k];
+                    ti += torque_i[k - first];
                 }
+                waits[i - i0] = batched;
+                if (batched) continue;
+                p_.f[i] = fi;
+                p_.t[i] = ti;
             }
             if (batch.count > 0) flush();
             for (std::size_t i = i0; i < i1; ++i) {
+                if (!waits[i - i0]) continue;
                 Vec3 fi{}, ti{};
                 for (std::uint32_t k = begin[i]; k < begin[i + 1]; ++k) {
                     if (!pc_.touching[k]) continue;
