@@ -393,3 +393,45 @@ TEST(Sintering, ResultsDoNotDependOnTheMassScaling) {
 }
 
 }  // namespace
+
+// The neck's viscous shear law takes its eta_t from the case (tangential_viscosity_ratio). Two
+// sintering spheres, the second sliding past the first: after one step from a zero shear history
+// the tangential force is keep k_t dt v_t with keep = c_t / (c_t + k_t dt), c_t proportional to
+// eta_t (design B.2), so eta_t = 0 leaves no shear force and ten times eta_t scales it by
+// keep(10 c_t) / keep(c_t); the kinematics up to that force are the same for every eta_t.
+TEST(Sintering, NeckShearViscosityComesFromTheCase) {
+    rig::ThreadScope one(1);
+    const double v = 1e-6;  // m/s, particle 2 along y, across the line of centres
+    auto shear_force = [&](double eta_t, double& a, double& dt) {
+        sdem::Case c = two_spheres(0.1 * kR, 1.0, 1e12);
+        c.interactions[0].sintering->tangential_viscosity_ratio = eta_t;
+        c.particles.records[1].velocity = {0, v, 0};
+        Simulation sim(c);
+        dt = sim.critical_time_step();
+        sim.advance(dt);
+        a = neck_radius(sim);
+        // The tangential part of the force on particle 1: the line of centres has turned by v dt / d,
+        // so the normal force has a y component too.
+        const rig::ParticleState p1 = rig::state_of(sim, 1), p2 = rig::state_of(sim, 2);
+        const sdem::Vec3 n = (1.0 / sdem::norm(p2.x - p1.x)) * (p2.x - p1.x);
+        const sdem::Vec3 ft = p1.f - sdem::dot(p1.f, n) * n;
+        return sdem::dot(ft, sdem::Vec3{0, 1, 0}) > 0.0 ? sdem::norm(ft) : -sdem::norm(ft);
+    };
+    double a = 0.0, dt = 0.0, a10 = 0.0, dt10 = 0.0, a0 = 0.0, dt0 = 0.0;
+    // eta_t small enough that c_t ~ k_t dt: the spring and the dashpot both count.
+    const double f1 = shear_force(1e-4, a, dt);
+    const double f10 = shear_force(1e-3, a10, dt10);
+    const double f0 = shear_force(0.0, a0, dt0);
+    ASSERT_EQ(a, a10);
+    ASSERT_EQ(dt, dt10);
+    ASSERT_GT(f1, 0.0);
+    EXPECT_LT(std::abs(f0), 1e-12 * f1);  // the projection's round-off
+    const double g = 183e9 / (2.0 * 1.34), g_star = g / (2.0 * (2.0 - 0.34));
+    const double k_dt = 8.0 * g_star * a * dt;
+    const double d_eff = sdem::effective_diffusion(nial_sintering(), kT);
+    const double c1 = sdem::viscous_tangential_coefficient(1e-4, a, 0.5 * kR, d_eff);
+    const double keep1 = c1 / (c1 + k_dt), keep10 = 10.0 * c1 / (10.0 * c1 + k_dt);
+    std::printf("    a = %.4g m, c_t / (k_t dt) = %.3g; F_t(1e-3) / F_t(1e-4) = %.6f (closed form %.6f)\n", a,
+                c1 / k_dt, f10 / f1, keep10 / keep1);
+    EXPECT_NEAR(f10 / f1, keep10 / keep1, 1e-9 * keep10 / keep1);
+}
