@@ -157,7 +157,7 @@ struct CheckpointAccess {
             w.put_string(wl.name);
             for (const Vec3& v : {wl.point, wl.normal, wl.velocity, wl.force}) w.put(v);
             for (double v : {wl.radius, wl.mechanical_radius, wl.radial_velocity, wl.normal_force, wl.stiffness,
-                             wl.damping, wl.contact_mass, wl.servo_integral, wl.servo_stiffness, wl.servo_response})
+                             wl.damping, wl.contact_mass, wl.servo_integral, wl.servo_stiffness, wl.servo_damping})
                 w.put<double>(v);
             w.put<std::int32_t>(wl.contacts);
         }
@@ -230,7 +230,7 @@ struct CheckpointAccess {
             for (Vec3* v : {&wl.point, &wl.normal, &wl.velocity, &wl.force}) *v = rd.get<Vec3>();
             for (double* v : {&wl.radius, &wl.mechanical_radius, &wl.radial_velocity, &wl.normal_force, &wl.stiffness,
                               &wl.damping, &wl.contact_mass, &wl.servo_integral, &wl.servo_stiffness,
-                              &wl.servo_response})
+                              &wl.servo_damping})
                 *v = rd.get<double>();
             wl.contacts = rd.get<std::int32_t>();
         }

@@ -226,7 +226,7 @@ void Simulation::begin_stage(std::size_t k, double t0) {
         w.velocity = Vec3{};
         w.radial_velocity = 0.0;
         // A servo that goes on into the next stage keeps its integral (the creep rate it follows).
-        if (w.control.mode != WallControl::Mode::Pressure) w.servo_integral = w.servo_stiffness = w.servo_response = 0.0;
+        if (w.control.mode != WallControl::Mode::Pressure) w.servo_integral = w.servo_stiffness = w.servo_damping = 0.0;
         if (w.control.mode == WallControl::Mode::Velocity) {
             w.velocity = w.control.velocity;
             w.radial_velocity = w.control.radial_velocity;
@@ -940,20 +940,19 @@ void Simulation::update_servos(double dt) {
         // hit a stiff (bonded) packing far too hard.
         if (w.stiffness > 0.0) {
             w.servo_stiffness = w.stiffness;
-            w.servo_response = w.stiffness + w.damping / dt;
+            w.servo_damping = w.damping;
         }
         // Without contacts there is no creep to follow: a kept integral would carry the wall away.
         if (w.contacts == 0) w.servo_integral = 0.0;
         double speed = 0.0;
         if (w.servo_stiffness > 0.0) {
-            const double rho = w.servo_response / w.servo_stiffness - 1.0;
+            const double rho = w.servo_damping / (w.servo_stiffness * dt);
             const double beta = std::min(kServoIntegralGain * (1.0 + rho), kServoIntegralMax);
             w.servo_integral = std::clamp(w.servo_integral + beta * error / (w.servo_stiffness * dt),
                                           -max_speed, max_speed);
             // Out of contact no damper acts: the wall closes in on the springs' estimate alone.
-            const double per_step = w.contacts > 0 ? std::max(w.servo_stiffness * dt / kServoGain,
-                                                              (w.servo_response - w.servo_stiffness) * dt / kServoDampedGain)
-                                                   : w.servo_stiffness * dt / kServoGain;
+            const double springs = w.servo_stiffness * dt / kServoGain;
+            const double per_step = w.contacts > 0 ? std::max(springs, w.servo_damping / kServoDampedGain) : springs;
             speed = std::clamp(error / per_step + w.servo_integral, -max_speed, max_speed);
         } else if (error > 0.0) {
             speed = max_speed;

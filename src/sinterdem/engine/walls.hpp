@@ -26,11 +26,11 @@ struct Wall {
     WallControl control;
     Vec3 velocity{};               // m/s
     double radial_velocity = 0.0;  // m/s (cylinders)
-    // Pressure servo state (engine/simulation.cpp, update_servos): its integral term [m/s], the
-    // contact stiffness K and the one-step force response K + C / dt it last saw [N/m].
+    // Pressure servo state (engine/simulation.cpp, update_servos): its integral term [m/s] and the
+    // contact stiffness K [N/m] and damping C [N s/m] it last saw.
     double servo_integral = 0.0;
     double servo_stiffness = 0.0;
-    double servo_response = 0.0;
+    double servo_damping = 0.0;
 
     // Reaction of the last force evaluation.
     Vec3 force{};             // total force exerted by the particles on the wall [N]
