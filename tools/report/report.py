@@ -1012,20 +1012,29 @@ def phase_in_snapshot(run, snap, phase):
     return next((m for m in snap.materials(run.materials) if same_material(m, phase)), None)
 
 
-def phase_signs(run, stage):
-    """(verdict, label, text) of NiAl mean hydrostatic > 0 and Al2O3 mean < 0 at the end of STAGE."""
-    label = f"end of {stage}"
-    problem = stage_problem(run, stage, need_snapshot=True)
-    if problem:
-        return NOT_AVAILABLE, label, problem
+def phase_means(run, stage):
+    """({phase: (mean particle hydrostatic stress, count)} for NiAl and Al2O3 in the snapshot of STAGE, None),
+    or (None, the first phase without a particle)."""
     snap = run.snapshots[stage]
     means = {}
     for phase in ("NiAl", "Al2O3"):
         m = phase_in_snapshot(run, snap, phase)
         v = snap.hydrostatic_of(m) if m is not None else []
         if len(v) == 0:
-            return NOT_AVAILABLE, label, f"no particle of {phase} with a hydrostatic stress in the snapshot of '{stage}'"
+            return None, phase
         means[phase] = (float(np.mean(v)), len(v))
+    return means, None
+
+
+def phase_signs(run, stage):
+    """(verdict, label, text) of NiAl mean hydrostatic > 0 and Al2O3 mean < 0 at the end of STAGE."""
+    label = f"end of {stage}"
+    problem = stage_problem(run, stage, need_snapshot=True)
+    if problem:
+        return NOT_AVAILABLE, label, problem
+    means, missing = phase_means(run, stage)
+    if missing:
+        return NOT_AVAILABLE, label, f"no particle of {missing} with a hydrostatic stress in the snapshot of '{stage}'"
     ok = means["NiAl"][0] > 0.0 and means["Al2O3"][0] < 0.0
     text = "; ".join(f"{p} mean {num(mpa(mean))} MPa ({n} particles)" for p, (mean, n) in means.items())
     return verdict(ok), label, text
@@ -1118,14 +1127,10 @@ def why_phase_signs(run):
     if ms is None or stage_problem(run, stage, need_snapshot=True) or not finite(*ms["total"]):
         return None
     mean = sum(ms["total"]) / 3.0
-    snap = run.snapshots[stage]
-    rel = {}
-    for phase in ("NiAl", "Al2O3"):
-        m = phase_in_snapshot(run, snap, phase)
-        v = snap.hydrostatic_of(m) if m is not None else []
-        if len(v) == 0:
-            return None
-        rel[phase] = float(np.mean(v)) - mean
+    means, missing = phase_means(run, stage)
+    if missing:
+        return None
+    rel = {phase: m - mean for phase, (m, _) in means.items()}
     signs = "have" if rel["NiAl"] > 0.0 > rel["Al2O3"] else "do not have"
     return (f"at the end of cooling the punch still presses, so the volume average of the particle stresses is the "
             f"macro stress (Eq. 13 = Eq. 17), whose mean is {num(mpa(mean))} MPa here; relative to it the phases "
