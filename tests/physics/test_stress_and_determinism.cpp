@@ -18,6 +18,7 @@
 
 #include "sinterdem/analysis/stress.hpp"
 #include "sinterdem/core/constants.hpp"
+#include "sinterdem/core/parallel.hpp"
 #include "sinterdem/engine/simulation.hpp"
 #include "support/rig.hpp"
 
@@ -574,6 +575,122 @@ TEST(Determinism, OneAndTwoThreadsGiveBitIdenticalResults) {
     ASSERT_EQ(one.wall_force.size(), two.wall_force.size());
     for (std::size_t w = 0; w < one.wall_force.size(); ++w)
         EXPECT_TRUE(bit_equal(one.wall_force[w], two.wall_force[w])) << "wall " << w;
+}
+
+// A fully periodic, overlapping, moving lattice of m^3 spheres, large enough for the parallel force
+// pass (kParallelMin particles) and with several z-layers of cells, so that the layer sweep, its
+// even/odd order and the late pairs across the periodic z boundary are all exercised.
+sdem::Case periodic_lattice_case(int m) {
+    std::mt19937_64 rng(61);
+    sdem::Case c = die_case(0.4, 0.3, 0.0, 0.5);
+    const double spacing = 1.92 * kRadius, len = m * spacing;
+    c.domain.present = true;
+    c.domain.min = {0, 0, 0};
+    c.domain.max = {len, len, len};
+    c.domain.periodic = {true, true, true};
+    std::uniform_real_distribution<double> unit(0.0, 1.0);
+    std::int64_t id = 0;
+    for (int iz = 0; iz < m; ++iz)
+        for (int iy = 0; iy < m; ++iy)
+            for (int ix = 0; ix < m; ++ix) {
+                Vec3 x{(ix + 0.5) * spacing, (iy + 0.5) * spacing, (iz + 0.5) * spacing};
+                for (int k = 0; k < 3; ++k) x[k] += 0.02 * kRadius * (2.0 * unit(rng) - 1.0);
+                const Vec3 v{2.0 * unit(rng) - 1.0, 2.0 * unit(rng) - 1.0, 2.0 * unit(rng) - 1.0};
+                const Vec3 w = (1.0 / kRadius) * Vec3{2.0 * unit(rng) - 1.0, 2.0 * unit(rng) - 1.0, 0.0};
+                c.particles.records.push_back(
+                    rig::particle(++id, "NiAl", x, kRadius * (0.96 + 0.08 * unit(rng)), v, w));
+            }
+    return c;
+}
+
+// Every particle's force is the sum of its pair forces (+F where it is i, -F where it is j), however
+// the force pass adds them up: checked against that sum taken afresh from the pair slots.
+void expect_particle_forces_are_pair_sums(const sdem::Simulation& sim) {
+    const auto& p = sim.particles();
+    const auto& pl = sim.pairs();
+    const auto& pc = sim.pair_contacts();
+    std::vector<Vec3> ref(p.size());
+    std::vector<double> scale(p.size(), 0.0);
+    for (std::size_t k = 0; k < pl.size(); ++k) {
+        if (!pc.touching[k]) continue;
+        ref[pl.owner[k]] += pc.force[k];
+        ref[pl.partner[k]] -= pc.force[k];
+        scale[pl.owner[k]] += sdem::norm(pc.force[k]);
+        scale[pl.partner[k]] += sdem::norm(pc.force[k]);
+    }
+    double worst = 0.0;
+    for (std::size_t i = 0; i < p.size(); ++i)
+        if (scale[i] > 0.0) worst = std::max(worst, sdem::norm(p.f[i] - ref[i]) / scale[i]);
+    std::printf("    max |F_i - sum of its pair forces| / sum |F| = %.3e\n", worst);
+    EXPECT_LE(worst, 1e-14);
+}
+
+TEST(ForcePass, ParticleForcesAreTheirPairSumsAcrossThePeriodicZBoundary) {
+    for (const int m : {14, 16}) {
+        sdem::Simulation sim(periodic_lattice_case(m));
+        shake(sim, 10);
+        const auto& pl = sim.pairs();
+        const std::size_t layers = pl.layer_begin.size() - 1;
+        // Late pairs: owner in the first layer, partner in the last one (periodic image along z).
+        std::size_t late_touching = 0;
+        for (std::uint32_t k : pl.late) {
+            EXPECT_LT(pl.owner[k], pl.layer_begin[1]);
+            EXPECT_GE(pl.partner[k], pl.layer_begin[layers - 1]);
+            late_touching += sim.pair_contacts().touching[k];
+        }
+        std::printf("    %d^3 particles, %zu layers, %zu late pairs (%zu touching), %d touching pairs\n", m, layers,
+                    pl.late.size(), late_touching, touching_pairs(sim));
+        ASSERT_GE(layers, 3u);
+        ASSERT_GT(late_touching, 20u);
+        expect_particle_forces_are_pair_sums(sim);
+        expect_forces_balance(sim);
+    }
+}
+
+Snapshot run_lattice_case(int m, int threads, int steps) {
+    omp_set_num_threads(threads);
+    sdem::Simulation sim(periodic_lattice_case(m));
+    const double dt = sim.critical_time_step();
+    for (int k = 0; k < steps; ++k) sim.advance(dt);
+    Snapshot s;
+    const auto& p = sim.particles();
+    for (std::int64_t id = 1; id <= static_cast<std::int64_t>(p.size()); ++id) {
+        const auto i = static_cast<std::size_t>(sim.index_of(id));
+        s.id.push_back(id);
+        s.x.push_back(p.x[i]);
+        s.v.push_back(p.v[i]);
+        s.w.push_back(p.w[i]);
+        s.f.push_back(p.f[i]);
+        s.t.push_back(p.t[i]);
+    }
+    s.builds = sim.neighbor_builds();
+    s.contacts = sim.contact_count();
+    return s;
+}
+
+// The parallel force pass (layers shared among the threads, odd layers waiting for the even ones)
+// gives the same bits as one thread, for an odd and an even number of layers.
+TEST(Determinism, LayerSweepIsBitIdenticalForOneTwoAndThreeThreads) {
+    const int saved = omp_get_max_threads();
+    for (const int m : {14, 16}) {
+        const Snapshot one = run_lattice_case(m, 1, 60);
+        ASSERT_GE(one.id.size(), sdem::kParallelMin);
+        ASSERT_GT(one.builds, 1u) << "no rebuild: the test would not exercise the re-ordering";
+        for (const int threads : {2, 3}) {
+            const Snapshot other = run_lattice_case(m, threads, 60);
+            ASSERT_EQ(one.id, other.id);
+            EXPECT_EQ(one.builds, other.builds);
+            EXPECT_EQ(one.contacts, other.contacts);
+            int differing = 0;
+            for (std::size_t k = 0; k < one.id.size(); ++k)
+                if (!(bit_equal(one.x[k], other.x[k]) && bit_equal(one.v[k], other.v[k]) &&
+                      bit_equal(one.w[k], other.w[k]) && bit_equal(one.f[k], other.f[k]) &&
+                      bit_equal(one.t[k], other.t[k])))
+                    ++differing;
+            EXPECT_EQ(differing, 0) << m << "^3 particles, " << threads << " threads";
+        }
+    }
+    omp_set_num_threads(saved);
 }
 
 }  // namespace

@@ -9,4 +9,11 @@ namespace sdem {
 
 inline constexpr std::size_t kParallelMin = 2048;
 
+// The body of a short busy wait for another thread (the x86 PAUSE hint; nothing elsewhere).
+inline void spin_pause() {
+#if defined(__x86_64__) || defined(__i386__)
+    __builtin_ia32_pause();
+#endif
+}
+
 }  // namespace sdem

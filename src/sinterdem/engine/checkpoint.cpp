@@ -187,7 +187,7 @@ struct CheckpointAccess {
             w.put<std::uint32_t>(pl.owner[k]);
             w.put<std::uint32_t>(pl.partner[k]);
             for (std::uint8_t b : {pl.image[k], pc.touching[k], pc.state[k]}) w.put<std::uint8_t>(b);
-            for (const Vec3* v : {&pc.tangential[k], &pc.force[k], &pc.torque_j[k]}) w.put(*v);
+            for (const Vec3* v : {&pc.tangential[k], &pc.force[k]}) w.put(*v);
             for (double v : {pc.normal_elastic[k], pc.normal_sintering[k], pc.viscous_overlap[k], pc.neck_radius[k]})
                 w.put<double>(v);
         }
@@ -266,6 +266,7 @@ struct CheckpointAccess {
         if (s.pairs_.size() != list_size)
             rd.corrupt(fmt::format("its neighbour list rebuilds to {} pairs instead of {}", s.pairs_.size(), list_size));
         s.pc_.resize(s.pairs_.size());
+        s.torque_late_.assign(s.pairs_.size(), Vec3{});
         PairContacts& pc = s.pc_;
         const PairList& pl = s.pairs_;
         const auto count = rd.get<std::uint64_t>();
@@ -281,7 +282,7 @@ struct CheckpointAccess {
                                        p.id[i], p.id[j]));
             pc.touching[k] = rd.get<std::uint8_t>();
             pc.state[k] = rd.get<std::uint8_t>();
-            for (Vec3* v : {&pc.tangential[k], &pc.force[k], &pc.torque_j[k]}) *v = rd.get<Vec3>();
+            for (Vec3* v : {&pc.tangential[k], &pc.force[k]}) *v = rd.get<Vec3>();
             for (double* v : {&pc.normal_elastic[k], &pc.normal_sintering[k], &pc.viscous_overlap[k], &pc.neck_radius[k]})
                 *v = rd.get<double>();
         }

@@ -1,6 +1,8 @@
 #include "sinterdem/engine/simulation.hpp"
 
 #include <algorithm>
+#include <atomic>
+#include <thread>
 
 #include "sinterdem/core/parallel.hpp"
 #include <cmath>
@@ -43,10 +45,6 @@ constexpr double kServoIntegralGain = kServoGain * kServoGain / 16.0;
 constexpr double kServoIntegralMax = 4e-3;
 constexpr double kServoMaxStep = 1e-3;
 
-// Particles per block of the contact pass: a block's contacts share the batches of the vectorised
-// law, and blocks are the unit of work the threads share.
-constexpr std::size_t kForceBlock = 64;
-
 template <class T>
 void permute(std::vector<T>& a, const std::vector<std::uint32_t>& order) {
     std::vector<T> b(a.size());
@@ -86,7 +84,6 @@ const InteractionConfig* find_interaction(const Case& c, const std::string& a, c
 void PairContacts::resize(std::size_t m) {
     tangential.assign(m, Vec3{});
     force.assign(m, Vec3{});
-    torque_j.assign(m, Vec3{});
     normal_elastic.assign(m, 0.0);
     normal_sintering.assign(m, 0.0);
     touching.assign(m, 0);
@@ -456,7 +453,7 @@ void Simulation::rebuild() {
     const std::size_t m = pairs_.size();
     pc_.tangential.resize(m);
     pc_.force.resize(m);
-    pc_.torque_j.resize(m);
+    torque_late_.resize(m);
     pc_.normal_elastic.resize(m);
     pc_.normal_sintering.resize(m);
     pc_.touching.resize(m);
@@ -478,7 +475,6 @@ void Simulation::rebuild() {
             const std::uint32_t lo = std::min(a, b), hi = std::max(a, b);
             pc_.tangential[k] = Vec3{};
             pc_.force[k] = Vec3{};
-            pc_.torque_j[k] = Vec3{};
             pc_.normal_elastic[k] = 0.0;
             pc_.normal_sintering[k] = 0.0;
             pc_.touching[k] = 0;
@@ -542,40 +538,75 @@ double Simulation::compute_forces(bool kick, double half_dt) {
         if (sintering_[k] && neck_laws_[k].d_eff != d_eff_[k]) neck_laws_[k] = make_neck_law(*sintering_[k], d_eff_[k]);
     const NeckLaw* neck_law = neck_laws_.data();
 
-    // Pass 1: pair contacts, by blocks of particles. Frictional contacts are gathered into
-    // batches for the vectorised law; necks and bonds are evaluated one by one. Each contact writes
-    // only its own slots (and the torque on i into the block's buffer), so the order of
-    // evaluation does not matter; then each particle of the block sums its i-side in pair order.
-    const std::size_t blocks = (n + kForceBlock - 1) / kForceBlock;
+    // Pass 1: pair contacts, layer by layer (the z-layers of the cell grid, PairList::layer_begin).
+    // A pair listed at i in layer s has j in layer s or s + 1 (the late pairs across a periodic z
+    // boundary excepted), so one thread sweeps a whole layer in pair order and adds each contact's
+    // force to i and to j at once. Even layers go first; an odd layer starts once both even layers
+    // around it are done. No two threads then write the same particle, and every particle's sum
+    // has one order (its even layer's sweep, then the odd one's, then its late pairs in pass 2),
+    // whatever the number of threads. Frictional contacts are gathered into batches for the
+    // vectorised law; necks and bonds are evaluated one by one in the same sweep.
+    const std::uint32_t* layer = pairs_.layer_begin.data();
+    const std::size_t layers = pairs_.layer_begin.empty() ? 0 : pairs_.layer_begin.size() - 1;
+    const std::size_t evens = (layers + 1) / 2;
+    Vec3* f = p_.f.data();
+    Vec3* t = p_.t.data();
+    Vec3* torque_late = torque_late_.data();
+    std::vector<std::atomic<std::uint32_t>> layer_done(layers);
+    std::atomic<std::size_t> next_layer{0};
+    // Adds a contact's force F on i (and -F on j) and its torques; a late pair keeps j's torque
+    // for pass 2 (its force is the pair's).
+    auto apply = [&](std::uint32_t k, std::uint32_t i, std::uint32_t j, bool late, const Vec3& fk, const Vec3& ti,
+                     const Vec3& tj) {
+        f[i] += fk;
+        t[i] += ti;
+        if (late) {
+            torque_late[k] = tj;
+            return;
+        }
+        f[j] -= fk;
+        t[j] += tj;
+    };
+    double z = 0.0;
 #pragma omp parallel if (n >= kParallelMin)
     {
         FrictionalBatch batch;
-        std::uint32_t batch_pair[FrictionalBatch::kSize];
-        std::vector<Vec3> torque_i;  // torque on i of the block's pairs, by pair - first pair
-        bool waits[kForceBlock];     // the particle's i-side waits for the batch
-        std::uint32_t first = 0;
+        std::uint32_t batch_pair[FrictionalBatch::kSize], batch_owner[FrictionalBatch::kSize];
+        std::uint32_t late_from = 0;  // partners from here on are late in the current layer
         auto flush = [&] {
             evaluate_frictional_batch(batch, dt);
             for (int l = 0; l < batch.count; ++l) {
-                const std::uint32_t k = batch_pair[l];
-                pc_.force[k] = {batch.fx[l], batch.fy[l], batch.fz[l]};
-                pc_.torque_j[k] = {batch.tjx[l], batch.tjy[l], batch.tjz[l]};
+                const std::uint32_t k = batch_pair[l], j = partner[k];
+                const Vec3 fk{batch.fx[l], batch.fy[l], batch.fz[l]};
+                pc_.force[k] = fk;
                 pc_.tangential[k] = {batch.hx[l], batch.hy[l], batch.hz[l]};
                 pc_.normal_elastic[k] = batch.fe[l];  // (normal_sintering: 0 in this regime, never set)
                 pc_.touching[k] = 1;
-                torque_i[k - first] = {batch.tix[l], batch.tiy[l], batch.tiz[l]};
+                apply(k, batch_owner[l], j, j >= late_from, fk, {batch.tix[l], batch.tiy[l], batch.tiz[l]},
+                      {batch.tjx[l], batch.tjy[l], batch.tjz[l]});
             }
             batch.count = 0;
         };
-#pragma omp for schedule(dynamic, 1)
-        for (std::size_t blk = 0; blk < blocks; ++blk) {
-            const std::size_t i0 = blk * kForceBlock, i1 = std::min(n, i0 + kForceBlock);
-            first = begin[i0];
-            torque_i.resize(begin[i1] - first);
-            for (std::size_t i = i0; i < i1; ++i) {
-                // A particle without batched contacts (all necks or bonds) sums its i-side at once.
-                Vec3 fi{}, ti{};
-                bool batched = false;
+        for (;;) {
+            const std::size_t q = next_layer.fetch_add(1, std::memory_order_relaxed);
+            if (q >= layers) break;
+            const std::size_t s = q < evens ? 2 * q : 2 * (q - evens) + 1;
+            if (s % 2 == 1) {
+                // Wait for the even layers that write into this one and that this one writes into.
+                for (const std::size_t e : {s - 1, s + 1})
+                    if (e < layers)
+                        for (int spins = 0; layer_done[e].load(std::memory_order_acquire) == 0; ++spins)
+                            spins < 4096 ? spin_pause() : std::this_thread::yield();
+            } else {
+                // An even layer is the first to write into itself and into the odd layer after it.
+                const std::uint32_t zero_end = layer[std::min(s + 2, layers)];
+                for (std::uint32_t i = layer[s]; i < zero_end; ++i) {
+                    f[i] = Vec3{};
+                    t[i] = Vec3{};
+                }
+            }
+            late_from = layer[std::min(s + 2, layers)];
+            for (std::uint32_t i = layer[s]; i < layer[s + 1]; ++i) {
                 const Vec3 xi = x[i], vi = v[i], wi = w[i];
                 const double ri = rad[i], inv_mi = inv_m[i];
                 const PairParameters* row = params + std::size_t(mat[i]) * nm;
@@ -587,10 +618,6 @@ double Simulation::compute_forces(bool kick, double half_dt) {
                     const std::uint8_t previous = pc_.state[k];
                     // A bond holds beyond contact (it carries tension); a frictional contact ends there.
                     if (dist2 >= rsum * rsum && previous == kFrictional) {
-                        // Zero for j, which pass 2 then adds without a test: subtracting +0 and
-                        // adding -0 change no value.
-                        pc_.force[k] = Vec3{};
-                        pc_.torque_j[k] = Vec3{-0.0, -0.0, -0.0};
                         if (pc_.touching[k]) {
                             pc_.touching[k] = 0;
                             pc_.tangential[k] = Vec3{};
@@ -600,9 +627,9 @@ double Simulation::compute_forces(bool kick, double half_dt) {
                     const std::size_t pair = std::size_t(mat[i]) * nm + mat[j];
                     const PairParameters& pp = row[mat[j]];
                     if (previous == kFrictional && !sintering_active_[pair]) {
-                        batched = true;
                         const int l = batch.count++;
                         batch_pair[l] = k;
+                        batch_owner[l] = i;
                         batch.dx[l] = d.x;
                         batch.dy[l] = d.y;
                         batch.dz[l] = d.z;
@@ -693,89 +720,73 @@ double Simulation::compute_forces(bool kick, double half_dt) {
                              (2.0 * pp.damping_ratio * std::sqrt(m_star * k_t)) * vt;
                     }
                     const Vec3 nxf = cross(nrm, ft);
-                    pc_.force[k] = ft - fn_total * nrm;
-                    pc_.torque_j[k] = dj * nxf;
+                    const Vec3 fk = ft - fn_total * nrm;
+                    pc_.force[k] = fk;
                     pc_.normal_elastic[k] = fn_elastic;
                     pc_.normal_sintering[k] = fn_sintering;
                     pc_.state[k] = state;
                     pc_.touching[k] = 1;
-                    torque_i[k - first] = di * nxf;
-                    fi += pc_.force[k];
-                    ti += torque_i[k - first];
+                    apply(k, i, j, j >= late_from, fk, di * nxf, dj * nxf);
                 }
-                waits[i - i0] = batched;
-                if (batched) continue;
-                p_.f[i] = fi;
-                p_.t[i] = ti;
             }
             if (batch.count > 0) flush();
-            for (std::size_t i = i0; i < i1; ++i) {
-                if (!waits[i - i0]) continue;
-                Vec3 fi{}, ti{};
-                for (std::uint32_t k = begin[i]; k < begin[i + 1]; ++k) {
-                    if (!pc_.touching[k]) continue;
-                    fi += pc_.force[k];
-                    ti += torque_i[k - first];
+            layer_done[s].store(1, std::memory_order_release);
+        }
+#pragma omp barrier
+        // Pass 2: each particle adds its late pairs, then its walls, then gravity; with `kick`, the
+        // second half kick.
+        const std::uint32_t* lb = pairs_.late_begin.data();
+        const std::uint32_t* lp = pairs_.late.data();
+        const Vec3 g = gravity_;
+        const double alpha = case_.simulation.local_damping;
+#pragma omp for schedule(static) reduction(+ : z)
+        for (std::size_t i = 0; i < n; ++i) {
+            Vec3 fi = f[i], ti = t[i];
+            for (std::uint32_t s = lb[i]; s < lb[i + 1]; ++s) {
+                const std::uint32_t k = lp[s];
+                fi -= pc_.force[k];
+                ti += torque_late[k];
+            }
+            for (std::size_t wl = 0; wl < nw; ++wl) {
+                const std::size_t c = i * nw + wl;
+                const Wall& wall = walls_[wl];
+                const WallContactGeometry geo = wall_contact(wall, x[i], rad[i]);
+                if (geo.overlap <= 0.0) {
+                    wc_.touching[c] = 0;
+                    wc_.tangential[c] = Vec3{};
+                    wc_.force[c] = Vec3{};
+                    wc_.normal_elastic[c] = 0.0;
+                    continue;
                 }
-                p_.f[i] = fi;
-                p_.t[i] = ti;
+                const double lever = std::max(geo.lever, 0.0);
+                const Vec3 vrel = geo.surface_velocity - v[i] - cross(lever * w[i], geo.n);
+                const double vn = dot(vrel, geo.n);
+                const Vec3 vt = vrel - vn * geo.n;
+                const double m_star = 1.0 / inv_m[i];
+                const PairParameters& pp = wall_params_[std::size_t(mat[i]) * nw + wl];
+                const NormalForce fn = kelvin_voigt_normal(pp, rad[i], m_star, geo.overlap, -vn);
+                Vec3& hist = wc_.tangential[c];
+                rotate_history_into_plane(hist, geo.n);
+                const Vec3 ft = mindlin_coulomb_tangential(pp, rad[i], m_star, geo.overlap, fn.total, vt, dt, hist);
+                const Vec3 fw = ft - fn.total * geo.n;
+                fi += fw;
+                ti += lever * cross(geo.n, ft);
+                wc_.force[c] = fw;
+                wc_.normal_elastic[c] = fn.elastic;
+                wc_.lever[c] = lever;
+                wc_.normal[c] = geo.n;
+                wc_.touching[c] = 1;
             }
+            fi += p_.mass[i] * g;
+            f[i] = fi;
+            t[i] = ti;
+            if (!kick) continue;
+            const Vec3 vi = p_.v[i] + (half_dt * p_.inv_mass[i]) * damped(fi, p_.v[i], alpha);
+            const Vec3 wi = p_.w[i] + (half_dt * p_.inv_inertia[i]) * damped(ti, p_.w[i], alpha);
+            p_.v[i] = vi;
+            p_.w[i] = wi;
+            z += (((vi.x + vi.y) + (vi.z + wi.x)) + (wi.y + wi.z)) * 0.0;
         }
-    }
-
-    // Pass 2: each particle adds the pairs where it is j, then its walls, then gravity.
-    const std::uint32_t* tb = pairs_.as_partner_begin.data();
-    const std::uint32_t* tp = pairs_.as_partner.data();
-    const Vec3 g = gravity_;
-    const double alpha = case_.simulation.local_damping;
-    double z = 0.0;
-#pragma omp parallel for schedule(static) reduction(+ : z) if (n >= kParallelMin)
-    for (std::size_t i = 0; i < n; ++i) {
-        Vec3 fi = p_.f[i], ti = p_.t[i];
-        for (std::uint32_t s = tb[i]; s < tb[i + 1]; ++s) {
-            const std::uint32_t k = tp[s];
-            fi -= pc_.force[k];
-            ti += pc_.torque_j[k];
-        }
-        for (std::size_t wl = 0; wl < nw; ++wl) {
-            const std::size_t c = i * nw + wl;
-            const Wall& wall = walls_[wl];
-            const WallContactGeometry geo = wall_contact(wall, x[i], rad[i]);
-            if (geo.overlap <= 0.0) {
-                wc_.touching[c] = 0;
-                wc_.tangential[c] = Vec3{};
-                wc_.force[c] = Vec3{};
-                wc_.normal_elastic[c] = 0.0;
-                continue;
-            }
-            const double lever = std::max(geo.lever, 0.0);
-            const Vec3 vrel = geo.surface_velocity - v[i] - cross(lever * w[i], geo.n);
-            const double vn = dot(vrel, geo.n);
-            const Vec3 vt = vrel - vn * geo.n;
-            const double m_star = 1.0 / inv_m[i];
-            const PairParameters& pp = wall_params_[std::size_t(mat[i]) * nw + wl];
-            const NormalForce fn = kelvin_voigt_normal(pp, rad[i], m_star, geo.overlap, -vn);
-            Vec3& hist = wc_.tangential[c];
-            rotate_history_into_plane(hist, geo.n);
-            const Vec3 ft = mindlin_coulomb_tangential(pp, rad[i], m_star, geo.overlap, fn.total, vt, dt, hist);
-            const Vec3 f = ft - fn.total * geo.n;
-            fi += f;
-            ti += lever * cross(geo.n, ft);
-            wc_.force[c] = f;
-            wc_.normal_elastic[c] = fn.elastic;
-            wc_.lever[c] = lever;
-            wc_.normal[c] = geo.n;
-            wc_.touching[c] = 1;
-        }
-        fi += p_.mass[i] * g;
-        p_.f[i] = fi;
-        p_.t[i] = ti;
-        if (!kick) continue;
-        const Vec3 vi = p_.v[i] + (half_dt * p_.inv_mass[i]) * damped(fi, p_.v[i], alpha);
-        const Vec3 wi = p_.w[i] + (half_dt * p_.inv_inertia[i]) * damped(ti, p_.w[i], alpha);
-        p_.v[i] = vi;
-        p_.w[i] = wi;
-        z += (((vi.x + vi.y) + (vi.z + wi.x)) + (wi.y + wi.z)) * 0.0;
     }
 
     // Wall reactions (deterministic sums over particles).
@@ -890,7 +901,7 @@ void Simulation::fail_non_finite() const {
                                           : "angular velocity";
     std::string culprit;
     auto pair_culprit = [&](std::uint32_t k) {
-        if (!culprit.empty() || !pc_.touching[k] || (finite(pc_.force[k]) && finite(pc_.torque_j[k]))) return;
+        if (!culprit.empty() || !pc_.touching[k] || finite(pc_.force[k])) return;
         culprit = fmt::format("; the force of the contact between particles {} and {} is not finite",
                               p_.id[pairs_.owner[k]], p_.id[pairs_.partner[k]]);
     };

@@ -7,10 +7,11 @@
 //   3. time       t += dt; temperature T(t) of the stage; radii r = r0 (1 + alpha (T - T_ref))
 //   4. neighbours rebuild the cell grid and pair list when a particle moved or grew by more than
 //                 half the skin since the last build (contact history is carried over by id)
-//   5. forces     pass 1: every pair contact, in parallel, writes its own force slot and adds the
-//                 i-side into particle i; pass 2: every particle adds the pairs where it is j, in
-//                 increasing pair order; then its wall contacts; then gravity. No atomics, so the
-//                 sums, and all results, do not depend on the number of threads.
+//   5. forces     pass 1: the z-layers of the cell grid, one thread per layer, even layers before
+//                 the odd ones between them: each pair contact writes its own slots and adds its
+//                 force to i and j; pass 2: every particle adds its late pairs (across a periodic
+//                 z boundary), its wall contacts, gravity. Each particle's sum has one order, so the
+//                 results do not depend on the number of threads.
 //   6. half kick  with the new forces
 //   7. servo      pressure-controlled walls set their velocity for the next step
 #pragma once
@@ -64,8 +65,7 @@ struct PairContacts {
     // Tangential history: the Mindlin displacement xi [m] of a frictional contact, the tangential
     // force [N] of a neck or a bond.
     std::vector<Vec3> tangential;
-    std::vector<Vec3> force;             // total contact force on i [N]
-    std::vector<Vec3> torque_j;          // torque on j [N m]
+    std::vector<Vec3> force;             // total contact force on i [N] (valid while touching)
     std::vector<double> normal_elastic;  // normal elastic (Hertz / Maxwell) force, > 0 repulsive [N]
     std::vector<double> normal_sintering;  // sintering driving force, > 0 attractive [N]
     std::vector<std::uint8_t> touching;    // the contact carries force (overlap, or bonded)
@@ -220,6 +220,7 @@ private:
     PairContacts pc_;
     PairList pairs_before_;  // the list before the last build, and its contacts (rebuild)
     PairContacts pc_before_;
+    std::vector<Vec3> torque_late_;  // torque on j of the late pairs (PairList::late), by pair
     WallContacts wc_;
     double skin_ = 0.0, max_radius0_ = 0.0, mass_scaling_ = 1.0, mass_scaling_min_ = 1.0;
     double auto_target_step_ = 0.0;  // [s], the step "auto" mass scaling aims at

@@ -200,6 +200,22 @@ void build_pair_list(const CellGrid& grid, const PeriodicBox& box, std::span<con
     std::vector<std::uint32_t> fill(out.as_partner_begin.begin(), out.as_partner_begin.end() - 1);
     out.as_partner.resize(m);
     for (std::size_t k = 0; k < m; ++k) out.as_partner[fill[out.partner[k]]++] = static_cast<std::uint32_t>(k);
+
+    // Layers, and the pairs whose partner lies beyond the layer after its owner's.
+    const std::size_t layers = static_cast<std::size_t>(grid.dims[2]), per_layer = nc / layers;
+    out.layer_begin.resize(layers + 1);
+    for (std::size_t z = 0; z <= layers; ++z) out.layer_begin[z] = grid.cell_start[z * per_layer];
+    std::vector<std::uint32_t> beyond(n);  // end of the layer after the particle's own
+    for (std::size_t z = 0; z < layers; ++z)
+        std::fill(beyond.begin() + out.layer_begin[z], beyond.begin() + out.layer_begin[z + 1],
+                  out.layer_begin[std::min(z + 2, layers)]);
+    out.late_begin.assign(n + 1, 0);
+    out.late.clear();
+    for (std::size_t p = 0; p < n; ++p) {
+        for (std::uint32_t s = out.as_partner_begin[p]; s < out.as_partner_begin[p + 1]; ++s)
+            if (p >= beyond[out.owner[out.as_partner[s]]]) out.late.push_back(out.as_partner[s]);
+        out.late_begin[p + 1] = static_cast<std::uint32_t>(out.late.size());
+    }
 }
 
 }  // namespace sdem

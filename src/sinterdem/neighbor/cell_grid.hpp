@@ -46,6 +46,13 @@ struct PairList {
     // Transpose: pair indices in which particle p is the partner j, in increasing pair order.
     std::vector<std::uint32_t> as_partner_begin;  // n + 1
     std::vector<std::uint32_t> as_partner;
+    // The grid's z-layers of cells as particle ranges (layers + 1 entries). A pair listed at i in
+    // layer s has j in layer s or s + 1, except across a periodic z boundary (i in the first layer,
+    // j in the last): those are the "late" pairs of j, listed by j in increasing pair order, which
+    // the force pass adds to j after its sweep over the layers (engine/simulation.cpp).
+    std::vector<std::uint32_t> layer_begin;
+    std::vector<std::uint32_t> late_begin;  // n + 1
+    std::vector<std::uint32_t> late;
 
     std::size_t size() const { return partner.size(); }
 };
