@@ -581,7 +581,6 @@ double Simulation::compute_forces(bool kick, double half_dt) {
                 pc_.force[k] = fk;
                 pc_.tangential[k] = {batch.hx[l], batch.hy[l], batch.hz[l]};
                 pc_.normal_elastic[k] = batch.fe[l];  // (normal_sintering: 0 in this regime, never set)
-                pc_.touching[k] = 1;
                 apply(k, batch_owner[l], j, j >= late_from, fk, {batch.tix[l], batch.tiy[l], batch.tiz[l]},
                       {batch.tjx[l], batch.tjy[l], batch.tjz[l]});
             }
@@ -616,18 +615,15 @@ double Simulation::compute_forces(bool kick, double half_dt) {
                     const double rj = rad[j], rsum = ri + rj;
                     const double dist2 = norm2(d);
                     const std::uint8_t previous = pc_.state[k];
-                    // A bond holds beyond contact (it carries tension); a frictional contact ends there.
-                    if (dist2 >= rsum * rsum && previous == kFrictional) {
-                        if (pc_.touching[k]) {
-                            pc_.touching[k] = 0;
-                            pc_.tangential[k] = Vec3{};
-                        }
-                        continue;
-                    }
                     const std::size_t pair = std::size_t(mat[i]) * nm + mat[j];
                     const PairParameters& pp = row[mat[j]];
                     if (previous == kFrictional && !sintering_active_[pair]) {
-                        const int l = batch.count++;
+                        // Written into the next slot of the batch whether it touches or not, and kept
+                        // only if it does: no unpredictable branch on contact. The history of a pair
+                        // that did not touch at the last step is zero, whatever its slot holds.
+                        const bool touch = dist2 < rsum * rsum, had = pc_.touching[k] != 0;
+                        pc_.touching[k] = touch;
+                        const int l = batch.count;
                         batch_pair[l] = k;
                         batch_owner[l] = i;
                         batch.dx[l] = d.x;
@@ -652,11 +648,17 @@ double Simulation::compute_forces(bool kick, double half_dt) {
                         batch.g_star[l] = pp.g_star;
                         batch.friction[l] = pp.friction;
                         batch.damping_ratio[l] = pp.damping_ratio;
-                        const Vec3& h = pc_.tangential[k];
+                        const Vec3 h = had ? pc_.tangential[k] : Vec3{};
                         batch.hx[l] = h.x;
                         batch.hy[l] = h.y;
                         batch.hz[l] = h.z;
+                        batch.count = l + touch;
                         if (batch.count == FrictionalBatch::kSize) flush();
+                        continue;
+                    }
+                    // A bond holds beyond contact (it carries tension); a frictional contact ends there.
+                    if (dist2 >= rsum * rsum && previous == kFrictional) {
+                        pc_.touching[k] = 0;
                         continue;
                     }
                     const double dist = std::sqrt(dist2);
