@@ -621,7 +621,8 @@ double Simulation::compute_forces(bool kick, double half_dt) {
                         // Written into the next slot of the batch whether it touches or not, and kept
                         // only if it does: no unpredictable branch on contact. The history of a pair
                         // that did not touch at the last step is zero, whatever its slot holds.
-                        const bool touch = dist2 < rsum * rsum, had = pc_.touching[k] != 0;
+                        // (A NaN distance counts as a contact, so that its force names the fault.)
+                        const bool touch = !(dist2 >= rsum * rsum), had = pc_.touching[k] != 0;
                         pc_.touching[k] = touch;
                         const int l = batch.count;
                         batch_pair[l] = k;
