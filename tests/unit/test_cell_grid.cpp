@@ -156,6 +156,8 @@ void check_scenario(const Scenario& sc, std::uint64_t seed) {
 
     // Transpose: for every particle, the pairs where it is the partner, each pair exactly once,
     // in increasing pair order.
+    EXPECT_TRUE(pl.as_partner.empty()) << "the transpose is made on demand";
+    sdem::transpose_pair_list(pl);
     ASSERT_EQ(pl.as_partner_begin.size(), sc.n + 1);
     ASSERT_EQ(pl.as_partner.size(), pl.size());
     EXPECT_EQ(pl.as_partner_begin.front(), 0u);
@@ -174,6 +176,37 @@ void check_scenario(const Scenario& sc, std::uint64_t seed) {
         }
     }
     for (std::size_t k = 0; k < pl.size(); ++k) EXPECT_EQ(seen[k], 1) << "pair " << k;
+
+    // Layers (the force pass relies on them): z-layers of cells as particle ranges; a pair's partner
+    // lies in its owner's layer or the next, unless the pair is late (across a periodic z boundary),
+    // and the late pairs are listed by partner in increasing pair order.
+    const std::size_t layers = pl.layer_begin.size() - 1;
+    ASSERT_EQ(layers, static_cast<std::size_t>(grid.dims[2]));
+    EXPECT_EQ(pl.layer_begin.front(), 0u);
+    EXPECT_EQ(pl.layer_begin.back(), sc.n);
+    std::set<std::uint32_t> late_expected;
+    for (std::size_t z = 0; z < layers; ++z)
+        for (std::uint32_t i = pl.layer_begin[z]; i < pl.layer_begin[z + 1]; ++i) {
+            EXPECT_EQ(grid.coords(x[i])[2], static_cast<int>(z)) << "particle " << i;
+            for (std::uint32_t k = pl.begin[i]; k < pl.begin[i + 1]; ++k)
+                if (pl.partner[k] >= pl.layer_begin[std::min(z + 2, layers)]) {
+                    late_expected.insert(k);
+                    EXPECT_TRUE(s.box.periodic[2] && z == 0) << "pair " << k << " beyond the next layer";
+                }
+        }
+    ASSERT_EQ(pl.late_begin.size(), sc.n + 1);
+    EXPECT_EQ(pl.late_begin.back(), pl.late.size());
+    EXPECT_EQ(std::set<std::uint32_t>(pl.late.begin(), pl.late.end()), late_expected);
+    for (std::uint32_t p = 0; p < sc.n; ++p)
+        for (std::uint32_t e = pl.late_begin[p]; e < pl.late_begin[p + 1]; ++e) {
+            EXPECT_EQ(pl.partner[pl.late[e]], p);
+            if (e > pl.late_begin[p]) {
+                EXPECT_LT(pl.late[e - 1], pl.late[e]);
+            }
+        }
+    if (s.box.periodic[2] && layers >= 3) {
+        EXPECT_FALSE(late_expected.empty()) << "no pair across z";
+    }
 }
 
 const double kR0 = 1e-4;  // 100 um mean-ish radius; max radius 1.5 r0, cut-off 3 r0 + skin

@@ -92,6 +92,14 @@ void PairContacts::resize(std::size_t m) {
     neck_radius.assign(m, 0.0);
 }
 
+const PairList& Simulation::pairs() const {
+    if (transpose_stale_) {
+        transpose_pair_list(pairs_);
+        transpose_stale_ = false;
+    }
+    return pairs_;
+}
+
 int Simulation::neck_count() const {
     std::size_t c = 0;
     for (auto s : pc_.state) c += s != kFrictional;
@@ -450,6 +458,7 @@ void Simulation::rebuild() {
     std::swap(pairs_, pairs_before_);
     std::swap(pc_, pc_before_);
     build_pair_list(grid_, box_, p_.x, p_.radius, skin_, pairs_);
+    transpose_stale_ = true;
     const std::size_t m = pairs_.size();
     pc_.tangential.resize(m);
     pc_.force.resize(m);
@@ -909,8 +918,8 @@ void Simulation::fail_non_finite() const {
                               p_.id[pairs_.owner[k]], p_.id[pairs_.partner[k]]);
     };
     for (std::uint32_t k = pairs_.begin[i]; k < pairs_.begin[i + 1]; ++k) pair_culprit(k);
-    for (std::uint32_t s = pairs_.as_partner_begin[i]; s < pairs_.as_partner_begin[i + 1]; ++s)
-        pair_culprit(pairs_.as_partner[s]);
+    const PairList& pl = pairs();
+    for (std::uint32_t s = pl.as_partner_begin[i]; s < pl.as_partner_begin[i + 1]; ++s) pair_culprit(pl.as_partner[s]);
     for (std::size_t wl = 0; wl < nw && culprit.empty(); ++wl)
         if (wc_.touching[i * nw + wl] && !finite(wc_.force[i * nw + wl]))
             culprit = fmt::format("; the force of its contact with wall '{}' is not finite", walls_[wl].name);

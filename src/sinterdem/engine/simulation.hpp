@@ -93,7 +93,8 @@ public:
 
     const Case& config() const { return case_; }
     const Particles& particles() const { return p_; }
-    const PairList& pairs() const { return pairs_; }
+    // The pair list, with its transpose (made on the first call after a neighbour build).
+    const PairList& pairs() const;
     const PairContacts& pair_contacts() const { return pc_; }
     const WallContacts& wall_contacts() const { return wc_; }
     const std::vector<Wall>& walls() const { return walls_; }
@@ -216,7 +217,9 @@ private:
     std::vector<NeckLaw> neck_laws_;  // per pair of materials, at d_eff_ (compute_forces keeps it current)
     int nm_ = 0;
     CellGrid grid_;
-    PairList pairs_;
+    // mutable: pairs() makes the transpose when it is first asked for after a build.
+    mutable PairList pairs_;
+    mutable bool transpose_stale_ = true;
     PairContacts pc_;
     PairList pairs_before_;  // the list before the last build, and its contacts (rebuild)
     PairContacts pc_before_;

@@ -192,30 +192,38 @@ void build_pair_list(const CellGrid& grid, const PeriodicBox& box, std::span<con
             for (std::uint32_t i = grid.cell_start[c]; i < grid.cell_start[c + 1]; ++i)
                 std::fill(out.owner.begin() + out.begin[i], out.owner.begin() + out.begin[i + 1], i);
     }
-    const std::size_t m = out.partner.size();
-    // Transpose, in increasing pair order for every partner (deterministic reduction order).
+    out.as_partner_begin.clear();  // transpose_pair_list() makes them when they are asked for
+    out.as_partner.clear();
+
+    // Layers, and the pairs whose partner lies beyond the layer after its owner's, by partner.
+    const std::size_t layers = static_cast<std::size_t>(grid.dims[2]), per_layer = nc / layers;
+    out.layer_begin.resize(layers + 1);
+    for (std::size_t z = 0; z <= layers; ++z) out.layer_begin[z] = grid.cell_start[z * per_layer];
+    std::vector<std::pair<std::uint32_t, std::uint32_t>> late;  // (partner, pair)
+    for (std::size_t z = 0; z + 2 < layers; ++z) {
+        const std::uint32_t beyond = out.layer_begin[z + 2];
+        for (std::uint32_t k = out.begin[out.layer_begin[z]]; k < out.begin[out.layer_begin[z + 1]]; ++k)
+            if (out.partner[k] >= beyond) late.emplace_back(out.partner[k], static_cast<std::uint32_t>(k));
+    }
+    std::sort(late.begin(), late.end());
+    out.late_begin.assign(n + 1, 0);
+    out.late.resize(late.size());
+    for (std::size_t e = 0; e < late.size(); ++e) {
+        ++out.late_begin[late[e].first + 1];
+        out.late[e] = late[e].second;
+    }
+    for (std::size_t i = 0; i < n; ++i) out.late_begin[i + 1] += out.late_begin[i];
+    }
+
+void transpose_pair_list(PairList& out) {
+    const std::size_t n = out.begin.size() - 1, m = out.partner.size();
+    // In increasing pair order for every partner (deterministic sums over a particle's pairs).
     out.as_partner_begin.assign(n + 1, 0);
     for (std::size_t k = 0; k < m; ++k) ++out.as_partner_begin[out.partner[k] + 1];
     for (std::size_t i = 0; i < n; ++i) out.as_partner_begin[i + 1] += out.as_partner_begin[i];
     std::vector<std::uint32_t> fill(out.as_partner_begin.begin(), out.as_partner_begin.end() - 1);
     out.as_partner.resize(m);
     for (std::size_t k = 0; k < m; ++k) out.as_partner[fill[out.partner[k]]++] = static_cast<std::uint32_t>(k);
-
-    // Layers, and the pairs whose partner lies beyond the layer after its owner's.
-    const std::size_t layers = static_cast<std::size_t>(grid.dims[2]), per_layer = nc / layers;
-    out.layer_begin.resize(layers + 1);
-    for (std::size_t z = 0; z <= layers; ++z) out.layer_begin[z] = grid.cell_start[z * per_layer];
-    std::vector<std::uint32_t> beyond(n);  // end of the layer after the particle's own
-    for (std::size_t z = 0; z < layers; ++z)
-        std::fill(beyond.begin() + out.layer_begin[z], beyond.begin() + out.layer_begin[z + 1],
-                  out.layer_begin[std::min(z + 2, layers)]);
-    out.late_begin.assign(n + 1, 0);
-    out.late.clear();
-    for (std::size_t p = 0; p < n; ++p) {
-        for (std::uint32_t s = out.as_partner_begin[p]; s < out.as_partner_begin[p + 1]; ++s)
-            if (p >= beyond[out.owner[out.as_partner[s]]]) out.late.push_back(out.as_partner[s]);
-        out.late_begin[p + 1] = static_cast<std::uint32_t>(out.late.size());
-    }
 }
 
 }  // namespace sdem

@@ -43,7 +43,8 @@ struct PairList {
     std::vector<std::uint32_t> partner;   // j > i
     std::vector<std::uint32_t> owner;     // i of each pair
     std::vector<std::uint8_t> image;      // PeriodicBox image code of j
-    // Transpose: pair indices in which particle p is the partner j, in increasing pair order.
+    // Transpose: pair indices in which particle p is the partner j, in increasing pair order;
+    // empty until transpose_pair_list() (the force pass does not need it, the stress analysis does).
     std::vector<std::uint32_t> as_partner_begin;  // n + 1
     std::vector<std::uint32_t> as_partner;
     // The grid's z-layers of cells as particle ranges (layers + 1 entries). A pair listed at i in
@@ -60,5 +61,8 @@ struct PairList {
 // Pairs (i, j) with |x_j + shift - x_i| < r_i + r_j + skin, for particles sorted by sort_by_cell.
 void build_pair_list(const CellGrid& grid, const PeriodicBox& box, std::span<const Vec3> x,
                      std::span<const double> radius, double skin, PairList& out);
+
+// Fills as_partner_begin and as_partner of a built list.
+void transpose_pair_list(PairList& out);
 
 }  // namespace sdem
