@@ -583,7 +583,10 @@ TEST(Determinism, OneAndTwoThreadsGiveBitIdenticalResults) {
 sdem::Case periodic_lattice_case(int m) {
     std::mt19937_64 rng(61);
     sdem::Case c = die_case(0.4, 0.3, 0.0, 0.5);
-    const double spacing = 1.92 * kRadius, len = m * spacing;
+    // Spacing 2 r0 with radii 0.96-1.04 r0: about half the nearest neighbours overlap, and the gaps of
+    // the others spread over 0-8 % of r0, so with a small skin the moving lattice needs rebuilds.
+    const double spacing = 2.0 * kRadius, len = m * spacing;
+    c.simulation.neighbor_skin = 0.003 * kRadius;
     c.domain.present = true;
     c.domain.min = {0, 0, 0};
     c.domain.max = {len, len, len};
@@ -595,7 +598,7 @@ sdem::Case periodic_lattice_case(int m) {
             for (int ix = 0; ix < m; ++ix) {
                 Vec3 x{(ix + 0.5) * spacing, (iy + 0.5) * spacing, (iz + 0.5) * spacing};
                 for (int k = 0; k < 3; ++k) x[k] += 0.02 * kRadius * (2.0 * unit(rng) - 1.0);
-                const Vec3 v{2.0 * unit(rng) - 1.0, 2.0 * unit(rng) - 1.0, 2.0 * unit(rng) - 1.0};
+                const Vec3 v = 5.0 * Vec3{2.0 * unit(rng) - 1.0, 2.0 * unit(rng) - 1.0, 2.0 * unit(rng) - 1.0};
                 const Vec3 w = (1.0 / kRadius) * Vec3{2.0 * unit(rng) - 1.0, 2.0 * unit(rng) - 1.0, 0.0};
                 c.particles.records.push_back(
                     rig::particle(++id, "NiAl", x, kRadius * (0.96 + 0.08 * unit(rng)), v, w));
@@ -626,7 +629,7 @@ void expect_particle_forces_are_pair_sums(const sdem::Simulation& sim) {
 }
 
 TEST(ForcePass, ParticleForcesAreTheirPairSumsAcrossThePeriodicZBoundary) {
-    for (const int m : {14, 16}) {
+    for (const int m : {14, 15}) {
         sdem::Simulation sim(periodic_lattice_case(m));
         shake(sim, 10);
         const auto& pl = sim.pairs();
@@ -672,12 +675,13 @@ Snapshot run_lattice_case(int m, int threads, int steps) {
 // gives the same bits as one thread, for an odd and an even number of layers.
 TEST(Determinism, LayerSweepIsBitIdenticalForOneTwoAndThreeThreads) {
     const int saved = omp_get_max_threads();
-    for (const int m : {14, 16}) {
-        const Snapshot one = run_lattice_case(m, 1, 60);
+    for (const int m : {14, 15}) {
+        const Snapshot one = run_lattice_case(m, 1, 100);
         ASSERT_GE(one.id.size(), sdem::kParallelMin);
+        std::printf("    %d^3 particles, 100 steps, %llu neighbour builds\n", m, static_cast<unsigned long long>(one.builds));
         ASSERT_GT(one.builds, 1u) << "no rebuild: the test would not exercise the re-ordering";
         for (const int threads : {2, 3}) {
-            const Snapshot other = run_lattice_case(m, threads, 60);
+            const Snapshot other = run_lattice_case(m, threads, 100);
             ASSERT_EQ(one.id, other.id);
             EXPECT_EQ(one.builds, other.builds);
             EXPECT_EQ(one.contacts, other.contacts);

@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <array>
 #include <cstdint>
+#include <cstdio>
 #include <random>
 #include <set>
 #include <string>
@@ -269,6 +270,100 @@ TEST(CellGrid, PairListEqualsBruteForceDenseOverlapping) {
     check_scenario({"dense periodic x", 1500, {0, 0, 0}, {1.2e-3, 1.2e-3, 1.2e-3}, {true, false, false}, kR0,
                     0.15 * kR0},
                    13);
+}
+
+
+// The rebuild test (pair_list_may_miss_contact) against brute force: after random motions (most
+// particles slow, a few fast, all radii grown), whenever it says the list still holds, every pair
+// that touches now must be in it. It must also keep the list in cases where the usual test (the
+// largest displacement + growth beyond half the skin) would have rebuilt, or it gains nothing.
+void check_rebuild_test(const Scenario& sc, std::uint64_t seed) {
+    SCOPED_TRACE(sc.name);
+    Specimen s = random_specimen(seed, sc.n, sc.lo, sc.hi, sc.periodic, sc.r0);
+    const double max_r = *std::max_element(s.radius.begin(), s.radius.end());
+    sdem::CellGrid grid = sdem::make_grid(s.box, s.x, 2.0 * max_r + sc.skin);
+    const std::vector<std::uint32_t> order = sdem::sort_by_cell(grid, s.x);
+    const std::vector<Vec3> x = permuted(s.x, order);
+    const std::vector<double> r = permuted(s.radius, order);
+    sdem::PairList pl;
+    sdem::build_pair_list(grid, s.box, x, r, sc.skin, pl);
+    std::set<PairKey> listed;
+    for (std::uint32_t i = 0; i < sc.n; ++i)
+        for (std::uint32_t k = pl.begin[i]; k < pl.begin[i + 1]; ++k) listed.insert({i, pl.partner[k], pl.image[k]});
+
+    std::mt19937_64 rng(seed + 100);
+    std::uniform_real_distribution<double> unit(0.0, 1.0);
+    auto direction = [&] {
+        Vec3 d{2 * unit(rng) - 1, 2 * unit(rng) - 1, 2 * unit(rng) - 1};
+        return (1.0 / sdem::norm(d)) * d;
+    };
+    std::vector<double> scratch;
+    // Pairs left out of the list with the smallest gaps: moving one of them shut must be noticed.
+    const auto shifts = s.box.shifts();
+    std::vector<std::tuple<double, std::uint32_t, std::uint32_t, std::uint8_t>> near_misses;
+    for (const PairKey& key : brute_force_pairs(s.box, x, r, 1.5 * sc.skin))
+        if (!listed.count(key)) {
+            const auto [i, j, image] = key;
+            near_misses.emplace_back(sdem::norm(x[j] + shifts[image] - x[i]) - r[i] - r[j], i, j, image);
+        }
+    std::sort(near_misses.begin(), near_misses.end());
+    ASSERT_GE(near_misses.size(), 20u);
+    int kept_beyond_usual = 0, rebuilt = 0, missed_when_kept = 0, closed_noticed = 0;
+    const int trials = 40;
+    for (int trial = 0; trial < trials; ++trial) {
+        const double growth = 0.05 * sc.skin * unit(rng);
+        std::vector<Vec3> now = x;
+        for (auto& p : now) p += (0.1 * sc.skin * unit(rng)) * direction();
+        // A few fast particles, some of them next to each other (the trial's first pick and its
+        // nearest listed partners), moving up to 0.9 of the skin.
+        const int fast = 1 + static_cast<int>(6 * unit(rng));
+        double d_max = 0.0;
+        for (int f = 0; f < fast; ++f) {
+            const auto i = static_cast<std::uint32_t>(unit(rng) * static_cast<double>(sc.n)) % static_cast<std::uint32_t>(sc.n);
+            now[i] = x[i] + (0.9 * sc.skin * unit(rng)) * direction();
+            if (f == 0 && pl.begin[i + 1] > pl.begin[i]) {
+                const std::uint32_t j = pl.partner[pl.begin[i]];
+                now[j] = x[j] + (0.6 * sc.skin * unit(rng)) * direction();
+            }
+        }
+        // Every other trial shuts the gap of a left-out pair: particle i moves onto j.
+        const bool shut = trial % 2 == 1;
+        if (shut) {
+            const auto [gap, i, j, image] = near_misses[static_cast<std::size_t>(trial / 2) % 20];
+            const Vec3 toward = x[j] + shifts[image] - x[i];
+            now[i] = x[i] + ((gap + 0.01 * sc.skin) / sdem::norm(toward)) * toward;
+            now[j] = x[j];
+        }
+        for (std::size_t i = 0; i < sc.n; ++i) d_max = std::max(d_max, sdem::norm(now[i] - x[i]));
+        const bool may_miss = sdem::pair_list_may_miss_contact(grid, s.box, x, r, now, growth, sc.skin, scratch);
+        // Pairs touching now, with every radius grown by `growth`.
+        const std::set<PairKey> touching = brute_force_pairs(s.box, now, r, 2.0 * growth);
+        int missed = 0;
+        for (const PairKey& key : touching) missed += listed.count(key) == 0;
+        if (shut) {
+            EXPECT_GT(missed, 0) << "trial " << trial << ": the shut pair does not touch";
+            closed_noticed += may_miss;
+        }
+        if (may_miss) {
+            ++rebuilt;
+        } else {
+            missed_when_kept += missed;
+            kept_beyond_usual += d_max + growth > 0.5 * sc.skin;
+        }
+    }
+    std::printf("    %s: rebuilt %d of %d (%d of %d shut gaps), kept %d beyond the usual test\n", sc.name.c_str(),
+                rebuilt, trials, closed_noticed, trials / 2, kept_beyond_usual);
+    EXPECT_EQ(missed_when_kept, 0) << "a touching pair is missing from a list the test kept";
+    EXPECT_EQ(closed_noticed, trials / 2);
+    EXPECT_GT(kept_beyond_usual, 0);
+}
+
+TEST(CellGrid, RebuildTestNeverKeepsAListThatMissesAContact) {
+    check_rebuild_test({"open", 900, {0, 0, 0}, {2.5e-3, 2.5e-3, 2.5e-3}, {false, false, false}, kR0, 0.3 * kR0}, 11);
+    check_rebuild_test({"periodic xyz", 900, {0, 0, 0}, {2.2e-3, 2.2e-3, 2.5e-3}, {true, true, true}, kR0, 0.3 * kR0},
+                       12);
+    check_rebuild_test({"periodic xy", 900, {0, 0, 0}, {2.2e-3, 2.2e-3, 2.5e-3}, {true, true, false}, kR0, 0.2 * kR0},
+                       13);
 }
 
 }  // namespace

@@ -871,7 +871,12 @@ void Simulation::advance(double dt) {
     time_ += dt;
     // New radii (a temperature step) are measured again.
     if (update_temperature()) max_dr = max_radius_growth();
-    if (std::sqrt(max_d2) + max_dr > 0.5 * skin_) rebuild();
+    // The usual test (a particle moved or grew by half the skin) only prompts the exact one, which
+    // looks at the pairs of the fast particles (pair_list_may_miss_contact).
+    if (std::sqrt(max_d2) + max_dr > 0.5 * skin_ &&
+        pair_list_may_miss_contact(grid_, box_, p_.x_at_build, p_.radius_at_build, p_.x, std::max(max_dr, 0.0), skin_,
+                                   moved_))
+        rebuild();
     // The second half kick rides on the last pass of the forces. The guard against non-finite
     // values rides on it too: a finite velocity times 0 is 0, inf or NaN times 0 is NaN, so the
     // sum it returns is exactly 0, in any order and for any number of threads, unless a velocity

@@ -226,4 +226,69 @@ void transpose_pair_list(PairList& out) {
     for (std::size_t k = 0; k < m; ++k) out.as_partner[fill[out.partner[k]]++] = static_cast<std::uint32_t>(k);
 }
 
+bool pair_list_may_miss_contact(const CellGrid& grid, const PeriodicBox& box, std::span<const Vec3> x_build,
+                                std::span<const double> r_build, std::span<const Vec3> x_now, double growth,
+                                double skin, std::vector<double>& moved) {
+    const std::size_t n = x_now.size();
+    const double h = 0.5 * skin - growth;
+    if (h <= 0.0) return true;
+    moved.resize(n);
+    double d_max = 0.0, r_max = 0.0;
+#pragma omp parallel for schedule(static) reduction(max : d_max, r_max) if (n >= kParallelMin)
+    for (std::size_t i = 0; i < n; ++i) {
+        moved[i] = norm(x_now[i] - x_build[i]);
+        d_max = std::max(d_max, moved[i]);
+        r_max = std::max(r_max, r_build[i]);
+    }
+    if (d_max < h) return false;  // the usual test: no pair can have closed a gap of `skin`
+    double min_cell = grid.cell_size[0];
+    for (int k = 0; k < 3; ++k) {
+        min_cell = std::min(min_cell, grid.cell_size[k]);
+        if (grid.periodic[k] && grid.dims[k] < 5) return true;  // offsets of +-2 would alias
+    }
+    const auto shifts = box.shifts();
+    for (std::uint32_t i = 0; i < n; ++i) {
+        if (moved[i] < h) continue;
+        const double ri = r_build[i];
+        // Every partner that could have closed its gap lies within `reach`; cells two away cover
+        // everything closer than two cell sizes.
+        const double reach = ri + r_max + moved[i] + d_max + 2.0 * growth;
+        if (reach >= 2.0 * min_cell) return true;
+        const std::array<int, 3> c = grid.coords(x_build[i]);
+        const Vec3 xi = x_build[i];
+        for (int dz = -2; dz <= 2; ++dz)
+            for (int dy = -2; dy <= 2; ++dy)
+                for (int dx = -2; dx <= 2; ++dx) {
+                    const int d[3] = {dx, dy, dz};
+                    std::array<int, 3> nb{};
+                    int shift[3] = {0, 0, 0};
+                    bool skip = false;
+                    for (int k = 0; k < 3 && !skip; ++k) {
+                        int v = c[k] + d[k];
+                        if (v < 0 || v >= grid.dims[k]) {
+                            if (!grid.periodic[k]) {
+                                skip = true;
+                                break;
+                            }
+                            shift[k] = v < 0 ? -1 : 1;
+                            v = v < 0 ? v + grid.dims[k] : v - grid.dims[k];
+                        }
+                        nb[k] = v;
+                    }
+                    if (skip) continue;
+                    const Vec3 s = shifts[image_code(shift[0], shift[1], shift[2])];
+                    const std::size_t cell = grid.index(nb);
+                    for (std::uint32_t j = grid.cell_start[cell]; j < grid.cell_start[cell + 1]; ++j) {
+                        if (j == i && dx == 0 && dy == 0 && dz == 0) continue;
+                        const double dist = norm(x_build[j] + s - xi), rsum = ri + r_build[j];
+                        // Listed pairs (gap below the skin at the build) are safe; one at the edge
+                        // counts as left out.
+                        if (dist < (rsum + skin) * (1.0 - 1e-12)) continue;
+                        if (dist - rsum <= moved[i] + moved[j] + 2.0 * growth) return true;
+                    }
+                }
+    }
+    return false;
+}
+
 }  // namespace sdem

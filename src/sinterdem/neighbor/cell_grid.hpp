@@ -65,4 +65,17 @@ void build_pair_list(const CellGrid& grid, const PeriodicBox& box, std::span<con
 // Fills as_partner_begin and as_partner of a built list.
 void transpose_pair_list(PairList& out);
 
+// Whether the pair list built on positions x_build and radii r_build (sorted by `grid`) can miss a
+// contact now that the particles are at x_now and every radius grew by at most `growth`. A pair
+// left out of the list had a gap of at least `skin`; it can touch only if the two displacements
+// and growths add up to its gap. So only a particle i that moved by h = skin / 2 - growth or more
+// can be in such a pair, and its pairs are checked one by one against their own gap at the build:
+// with a few fast particles among slow neighbours (rattlers in a dense packing) the list lasts
+// up to twice as many steps as with the usual test, max displacement + growth > skin / 2.
+// Conservative: answers true whenever it cannot tell (a periodic axis of fewer than five cells, a
+// reach beyond two cells). `moved` is scratch space.
+bool pair_list_may_miss_contact(const CellGrid& grid, const PeriodicBox& box, std::span<const Vec3> x_build,
+                                std::span<const double> r_build, std::span<const Vec3> x_now, double growth,
+                                double skin, std::vector<double>& moved);
+
 }  // namespace sdem
