@@ -78,17 +78,21 @@ namespace {
 struct Neighbour {
     std::uint32_t cell;
     std::uint8_t image;
+    bool centre;  // the cell itself, no image
 };
 
-// The 27 cells around cell (cx, cy, cz), in the order dz, dy, dx = -1..1 (the order of each
-// particle's pairs). Returns how many there are (fewer at non-periodic faces). With fewer than
-// three cells along a periodic axis, distinct offsets reach the same cell through different images;
-// each (cell, image) is still listed once.
-int neighbour_cells(const CellGrid& g, const std::array<int, 3>& c, Neighbour (&out)[27]) {
+// The (2R + 1)^3 cells around cell (cx, cy, cz), in the order dz, dy, dx = -R..R (the order of
+// each particle's pairs). Returns how many there are (fewer at non-periodic faces). With fewer
+// than 2R + 1 cells along a periodic axis, distinct offsets reach the same cell through different
+// images; each (cell, image) is still listed once for R = 1 (the pair list); for R = 2 the caller
+// needs at least five cells along a periodic axis.
+template <int R>
+int neighbour_cells(const CellGrid& g, const std::array<int, 3>& c,
+                    Neighbour (&out)[(2 * R + 1) * (2 * R + 1) * (2 * R + 1)]) {
     int count = 0;
-    for (int dz = -1; dz <= 1; ++dz)
-        for (int dy = -1; dy <= 1; ++dy)
-            for (int dx = -1; dx <= 1; ++dx) {
+    for (int dz = -R; dz <= R; ++dz)
+        for (int dy = -R; dy <= R; ++dy)
+            for (int dx = -R; dx <= R; ++dx) {
                 const int d[3] = {dx, dy, dz};
                 std::array<int, 3> nb{};
                 int shift[3] = {0, 0, 0};
@@ -106,7 +110,8 @@ int neighbour_cells(const CellGrid& g, const std::array<int, 3>& c, Neighbour (&
                     nb[k] = v;
                 }
                 if (skip) continue;
-                out[count++] = {static_cast<std::uint32_t>(g.index(nb)), image_code(shift[0], shift[1], shift[2])};
+                out[count++] = {static_cast<std::uint32_t>(g.index(nb)), image_code(shift[0], shift[1], shift[2]),
+                                dx == 0 && dy == 0 && dz == 0};
             }
     return count;
 }
@@ -156,7 +161,7 @@ void build_pair_list(const CellGrid& grid, const PeriodicBox& box, std::span<con
             const int cz = static_cast<int>(c / (std::size_t(grid.dims[0]) * grid.dims[1]));
             const int cy = static_cast<int>(c / grid.dims[0] % grid.dims[1]);
             const int cx = static_cast<int>(c % grid.dims[0]);
-            const int m = neighbour_cells(grid, {cx, cy, cz}, nb);
+            const int m = neighbour_cells<1>(grid, {cx, cy, cz}, nb);
             for (std::uint32_t i = a; i < b; ++i) {
                 const Vec3 xi = x[i];
                 const double ri = radius[i];
@@ -254,39 +259,20 @@ bool pair_list_may_miss_contact(const CellGrid& grid, const PeriodicBox& box, st
         // everything closer than two cell sizes.
         const double reach = ri + r_max + moved[i] + d_max + 2.0 * growth;
         if (reach >= 2.0 * min_cell) return true;
-        const std::array<int, 3> c = grid.coords(x_build[i]);
         const Vec3 xi = x_build[i];
-        for (int dz = -2; dz <= 2; ++dz)
-            for (int dy = -2; dy <= 2; ++dy)
-                for (int dx = -2; dx <= 2; ++dx) {
-                    const int d[3] = {dx, dy, dz};
-                    std::array<int, 3> nb{};
-                    int shift[3] = {0, 0, 0};
-                    bool skip = false;
-                    for (int k = 0; k < 3 && !skip; ++k) {
-                        int v = c[k] + d[k];
-                        if (v < 0 || v >= grid.dims[k]) {
-                            if (!grid.periodic[k]) {
-                                skip = true;
-                                break;
-                            }
-                            shift[k] = v < 0 ? -1 : 1;
-                            v = v < 0 ? v + grid.dims[k] : v - grid.dims[k];
-                        }
-                        nb[k] = v;
-                    }
-                    if (skip) continue;
-                    const Vec3 s = shifts[image_code(shift[0], shift[1], shift[2])];
-                    const std::size_t cell = grid.index(nb);
-                    for (std::uint32_t j = grid.cell_start[cell]; j < grid.cell_start[cell + 1]; ++j) {
-                        if (j == i && dx == 0 && dy == 0 && dz == 0) continue;
-                        const double dist = norm(x_build[j] + s - xi), rsum = ri + r_build[j];
-                        // Listed pairs (gap below the skin at the build) are safe; one at the edge
-                        // counts as left out.
-                        if (dist < (rsum + skin) * (1.0 - 1e-12)) continue;
-                        if (dist - rsum <= moved[i] + moved[j] + 2.0 * growth) return true;
-                    }
-                }
+        Neighbour nb[125];
+        const int cells = neighbour_cells<2>(grid, grid.coords(xi), nb);
+        for (int e = 0; e < cells; ++e) {
+            const Vec3 s = shifts[nb[e].image];
+            for (std::uint32_t j = grid.cell_start[nb[e].cell]; j < grid.cell_start[nb[e].cell + 1]; ++j) {
+                if (j == i && nb[e].centre) continue;
+                const double dist = norm(x_build[j] + s - xi), rsum = ri + r_build[j];
+                // Listed pairs (gap below the skin at the build) are safe; one at the edge counts
+                // as left out.
+                if (dist < (rsum + skin) * (1.0 - 1e-12)) continue;
+                if (dist - rsum <= moved[i] + moved[j] + 2.0 * growth) return true;
+            }
+        }
     }
     return false;
 }
