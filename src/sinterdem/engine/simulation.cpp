@@ -4,6 +4,8 @@
 #include <atomic>
 #include <thread>
 
+#include <omp.h>
+
 #include "sinterdem/core/parallel.hpp"
 #include <cmath>
 #include <limits>
@@ -557,12 +559,10 @@ double Simulation::compute_forces(bool kick, double half_dt) {
     // vectorised law; necks and bonds are evaluated one by one in the same sweep.
     const std::uint32_t* layer = pairs_.layer_begin.data();
     const std::size_t layers = pairs_.layer_begin.empty() ? 0 : pairs_.layer_begin.size() - 1;
-    const std::size_t evens = (layers + 1) / 2;
     Vec3* f = p_.f.data();
     Vec3* t = p_.t.data();
     Vec3* torque_late = torque_late_.data();
     std::vector<std::atomic<std::uint32_t>> layer_done(layers);
-    std::atomic<std::size_t> next_layer{0};
     // Adds a contact's force F on i (and -F on j) and its torques; a late pair keeps j's torque
     // for pass 2 (its force is the pair's).
     auto apply = [&](std::uint32_t k, std::uint32_t i, std::uint32_t j, bool late, const Vec3& fk, const Vec3& ti,
@@ -595,10 +595,25 @@ double Simulation::compute_forces(bool kick, double half_dt) {
             }
             batch.count = 0;
         };
-        for (;;) {
-            const std::size_t q = next_layer.fetch_add(1, std::memory_order_relaxed);
-            if (q >= layers) break;
-            const std::size_t s = q < evens ? 2 * q : 2 * (q - evens) + 1;
+        // Each thread sweeps a contiguous block of layers holding about its share of the particles
+        // (the same particles the static loops of the drift and of pass 2 give it, so they find
+        // them in its cache): its even layers, then its odd ones, those next to another thread's
+        // block last, as they may wait for it.
+        const auto threads = static_cast<std::size_t>(omp_get_num_threads());
+        const auto me = static_cast<std::size_t>(omp_get_thread_num());
+        const auto block_edge = [&](std::size_t part) {  // the first layer of the part-th block
+            if (part >= threads) return layers;
+            const auto target = static_cast<std::uint32_t>(n * part / threads);
+            return static_cast<std::size_t>(std::lower_bound(layer, layer + layers, target) - layer);
+        };
+        const std::size_t b0 = block_edge(me), b1 = std::max(b0, block_edge(me + 1));
+        std::vector<std::size_t> sweep;
+        for (std::size_t q = b0; q < b1; ++q)
+            if (q % 2 == 0) sweep.push_back(q);
+        for (const bool edge : {false, true})
+            for (std::size_t q = b0; q < b1; ++q)
+                if (q % 2 == 1 && (q == b0 || q + 1 == b1) == edge) sweep.push_back(q);
+        for (const std::size_t s : sweep) {
             if (s % 2 == 1) {
                 // Wait for the even layers that write into this one and that this one writes into.
                 for (const std::size_t e : {s - 1, s + 1})
