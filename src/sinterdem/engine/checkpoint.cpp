@@ -264,6 +264,7 @@ struct CheckpointAccess {
             if (order[k] != k) rd.corrupt("its particles are not in the order of their last neighbour build");
         build_pair_list(s.grid_, s.box_, p.x_at_build, p.radius_at_build, s.skin_, s.pairs_);
         s.transpose_stale_ = true;
+        s.growth_since_build_ = -1.0;
         if (s.pairs_.size() != list_size)
             rd.corrupt(fmt::format("its neighbour list rebuilds to {} pairs instead of {}", s.pairs_.size(), list_size));
         s.pc_.resize(s.pairs_.size());

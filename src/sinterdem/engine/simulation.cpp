@@ -412,6 +412,7 @@ void Simulation::set_radius_growth(double g) {
     growth_ = g;
     applied_temperature_ = -1.0;  // recompute the radii
     update_temperature();
+    growth_since_build_ = -1.0;
 }
 
 double Simulation::max_radius_growth() const {
@@ -507,6 +508,7 @@ void Simulation::rebuild() {
 
     p_.x_at_build = p_.x;
     p_.radius_at_build = p_.radius;
+    growth_since_build_ = 0.0;
     index_stale_ = true;
     ++builds_;
 }
@@ -765,6 +767,7 @@ double Simulation::compute_forces(bool kick, double half_dt) {
         const std::uint32_t* lb = pairs_.late_begin.data();
         const std::uint32_t* lp = pairs_.late.data();
         const Vec3 g = gravity_;
+        const bool gravity = g.x != 0.0 || g.y != 0.0 || g.z != 0.0;
         const double alpha = case_.simulation.local_damping;
 #pragma omp for schedule(static) reduction(+ : z)
         for (std::size_t i = 0; i < n; ++i) {
@@ -804,7 +807,7 @@ double Simulation::compute_forces(bool kick, double half_dt) {
                 wc_.normal[c] = geo.n;
                 wc_.touching[c] = 1;
             }
-            fi += p_.mass[i] * g;
+            if (gravity) fi += p_.mass[i] * g;
             f[i] = fi;
             t[i] = ti;
             if (!kick) continue;
@@ -865,8 +868,10 @@ void Simulation::advance(double dt) {
     const double h = 0.5 * dt;
     const double alpha = case_.simulation.local_damping;
     // Half kick and drift; the same loop measures how far the particles went since the last
-    // neighbour build (needs_rebuild, without a pass of its own).
-    double max_d2 = 0.0, max_dr = 0.0;
+    // neighbour build (needs_rebuild, without a pass of its own). Radii change only with the
+    // temperature, so their growth since the build is measured again only after a change.
+    const bool measure_growth = growth_since_build_ < 0.0;
+    double max_d2 = 0.0, max_dr = measure_growth ? 0.0 : growth_since_build_;
 #pragma omp parallel for schedule(static) reduction(max : max_d2, max_dr) if (n >= kParallelMin)
     for (std::size_t i = 0; i < n; ++i) {
         const Vec3 dv = (h * p_.inv_mass[i]) * damped(p_.f[i], p_.v[i], alpha);
@@ -877,15 +882,16 @@ void Simulation::advance(double dt) {
         p_.v_contact[i] = p_.v[i] + dv;
         p_.w_contact[i] = p_.w[i] + dw;
         max_d2 = std::max(max_d2, norm2(p_.x[i] - p_.x_at_build[i]));
-        max_dr = std::max(max_dr, p_.radius[i] - p_.radius_at_build[i]);
+        if (measure_growth) max_dr = std::max(max_dr, p_.radius[i] - p_.radius_at_build[i]);
     }
+    growth_since_build_ = max_dr;
     for (auto& w : walls_) {
         w.point += dt * w.velocity;
         if (!w.is_plane()) w.mechanical_radius += dt * w.radial_velocity;
     }
     time_ += dt;
     // New radii (a temperature step) are measured again.
-    if (update_temperature()) max_dr = max_radius_growth();
+    if (update_temperature()) growth_since_build_ = max_dr = max_radius_growth();
     // The usual test (a particle moved or grew by half the skin) only prompts the exact one, which
     // looks at the pairs of the fast particles (pair_list_may_miss_contact).
     if (std::sqrt(max_d2) + max_dr > 0.5 * skin_ &&

@@ -224,6 +224,8 @@ private:
     PairList pairs_before_;  // the list before the last build, and its contacts (rebuild)
     PairContacts pc_before_;
     std::vector<double> moved_;  // scratch of the rebuild test
+    // Largest radius growth since the last build [m]; < 0: to be measured (after a restore).
+    double growth_since_build_ = -1.0;
     std::vector<Vec3> torque_late_;  // torque on j of the late pairs (PairList::late), by pair
     WallContacts wc_;
     double skin_ = 0.0, max_radius0_ = 0.0, mass_scaling_ = 1.0, mass_scaling_min_ = 1.0;
