@@ -7,11 +7,11 @@
 //   3. time       t += dt; temperature T(t) of the stage; radii r = r0 (1 + alpha (T - T_ref))
 //   4. neighbours rebuild the cell grid and pair list when a particle moved or grew by more than
 //                 half the skin since the last build (contact history is carried over by id)
-//   5. forces     pass 1: the z-layers of the cell grid, one thread per layer, even layers before
-//                 the odd ones between them: each pair contact writes its own slots and adds its
-//                 force to i and j; pass 2: every particle adds its late pairs (across a periodic
-//                 z boundary), its wall contacts, gravity. Each particle's sum has one order, so the
-//                 results do not depend on the number of threads.
+//   5. forces     pass 1: the z-layers of the cell grid, a contiguous block of them per thread,
+//                 even layers before the odd ones between them: each pair contact writes its own
+//                 slots and adds its force to i and j; pass 2: every particle adds its late pairs
+//                 (across a periodic z boundary), its wall contacts, gravity. Each particle's sum
+//                 has one order, so the results do not depend on the number of threads.
 //   6. half kick  with the new forces
 //   7. servo      pressure-controlled walls set their velocity for the next step
 #pragma once
