@@ -511,10 +511,7 @@ sdem::Case determinism_case() {
     return c;
 }
 
-Snapshot run_determinism_case(int threads, int steps, double dt) {
-    omp_set_num_threads(threads);
-    sdem::Simulation sim(determinism_case());
-    for (int k = 0; k < steps; ++k) sim.advance(dt);
+Snapshot snapshot_of(const sdem::Simulation& sim) {
     Snapshot s;
     const auto& p = sim.particles();
     // By id: storage order is an implementation detail that must not matter.
@@ -533,6 +530,13 @@ Snapshot run_determinism_case(int threads, int steps, double dt) {
     s.builds = sim.neighbor_builds();
     s.contacts = sim.contact_count();
     return s;
+}
+
+Snapshot run_determinism_case(int threads, int steps, double dt) {
+    omp_set_num_threads(threads);
+    sdem::Simulation sim(determinism_case());
+    for (int k = 0; k < steps; ++k) sim.advance(dt);
+    return snapshot_of(sim);
 }
 
 bool bit_equal(const Vec3& a, const Vec3& b) { return std::memcmp(&a, &b, sizeof(Vec3)) == 0; }
@@ -655,20 +659,7 @@ Snapshot run_lattice_case(int m, int threads, int steps) {
     sdem::Simulation sim(periodic_lattice_case(m));
     const double dt = sim.critical_time_step();
     for (int k = 0; k < steps; ++k) sim.advance(dt);
-    Snapshot s;
-    const auto& p = sim.particles();
-    for (std::int64_t id = 1; id <= static_cast<std::int64_t>(p.size()); ++id) {
-        const auto i = static_cast<std::size_t>(sim.index_of(id));
-        s.id.push_back(id);
-        s.x.push_back(p.x[i]);
-        s.v.push_back(p.v[i]);
-        s.w.push_back(p.w[i]);
-        s.f.push_back(p.f[i]);
-        s.t.push_back(p.t[i]);
-    }
-    s.builds = sim.neighbor_builds();
-    s.contacts = sim.contact_count();
-    return s;
+    return snapshot_of(sim);
 }
 
 // The parallel force pass (layers shared among the threads, odd layers waiting for the even ones)

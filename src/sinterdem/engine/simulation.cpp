@@ -83,17 +83,6 @@ const InteractionConfig* find_interaction(const Case& c, const std::string& a, c
 
 }  // namespace
 
-void PairContacts::resize(std::size_t m) {
-    tangential.assign(m, Vec3{});
-    force.assign(m, Vec3{});
-    normal_elastic.assign(m, 0.0);
-    normal_sintering.assign(m, 0.0);
-    touching.assign(m, 0);
-    state.assign(m, kFrictional);
-    viscous_overlap.assign(m, 0.0);
-    neck_radius.assign(m, 0.0);
-}
-
 const PairList& Simulation::pairs() const {
     if (transpose_stale_) {
         transpose_pair_list(pairs_);
@@ -463,15 +452,8 @@ void Simulation::rebuild() {
     build_pair_list(grid_, box_, p_.x, p_.radius, skin_, pairs_);
     transpose_stale_ = true;
     const std::size_t m = pairs_.size();
-    pc_.tangential.resize(m);
-    pc_.force.resize(m);
+    pc_.size_to(m);
     torque_late_.resize(m);
-    pc_.normal_elastic.resize(m);
-    pc_.normal_sintering.resize(m);
-    pc_.touching.resize(m);
-    pc_.state.resize(m);
-    pc_.viscous_overlap.resize(m);
-    pc_.neck_radius.resize(m);
 
     // Every new pair starts fresh, unless the pair touched or had sintered in the old list: then
     // its history comes along, the tangential displacement oriented as "j relative to i" for the

@@ -75,7 +75,27 @@ struct PairContacts {
     std::vector<double> viscous_overlap;   // u_v / (r_i + r_j)
     std::vector<double> neck_radius;       // a / (r_i + r_j), never decreasing
 
-    void resize(std::size_t m);
+    // m pairs, all fresh (zero; kFrictional is 0).
+    void resize(std::size_t m) {
+        for_each_array([m](auto& a) { a.assign(m, {}); });
+    }
+    // m pairs, keeping the values of the first ones (the new ones are zero).
+    void size_to(std::size_t m) {
+        for_each_array([m](auto& a) { a.resize(m); });
+    }
+
+private:
+    template <class F>
+    void for_each_array(F&& f) {
+        f(tangential);
+        f(force);
+        f(normal_elastic);
+        f(normal_sintering);
+        f(touching);
+        f(state);
+        f(viscous_overlap);
+        f(neck_radius);
+    }
 };
 
 // Particle–wall contacts, dense: index p * wall_count + w.

@@ -200,16 +200,16 @@ void build_pair_list(const CellGrid& grid, const PeriodicBox& box, std::span<con
     out.as_partner_begin.clear();  // transpose_pair_list() makes them when they are asked for
     out.as_partner.clear();
 
-    // Layers, and the pairs whose partner lies beyond the layer after its owner's, by partner.
+    // Layers, and the pairs whose partner lies beyond the layer after its owner's, by partner:
+    // only the first layer has them (across a periodic z boundary, its partners in the last layer;
+    // the pair-list test checks that no other layer does).
     const std::size_t layers = static_cast<std::size_t>(grid.dims[2]), per_layer = nc / layers;
     out.layer_begin.resize(layers + 1);
     for (std::size_t z = 0; z <= layers; ++z) out.layer_begin[z] = grid.cell_start[z * per_layer];
     std::vector<std::pair<std::uint32_t, std::uint32_t>> late;  // (partner, pair)
-    for (std::size_t z = 0; z + 2 < layers; ++z) {
-        const std::uint32_t beyond = out.layer_begin[z + 2];
-        for (std::uint32_t k = out.begin[out.layer_begin[z]]; k < out.begin[out.layer_begin[z + 1]]; ++k)
-            if (out.partner[k] >= beyond) late.emplace_back(out.partner[k], static_cast<std::uint32_t>(k));
-    }
+    if (layers > 2)
+        for (std::uint32_t k = out.begin[out.layer_begin[0]]; k < out.begin[out.layer_begin[1]]; ++k)
+            if (out.partner[k] >= out.layer_begin[2]) late.emplace_back(out.partner[k], static_cast<std::uint32_t>(k));
     std::sort(late.begin(), late.end());
     out.late_begin.assign(n + 1, 0);
     out.late.resize(late.size());
