@@ -15,6 +15,36 @@ option(SINTERDEM_TESTS "Build the tests" ON)
 option(SINTERDEM_BENCH "Build the micro-benchmarks" ON)
 option(SINTERDEM_FUZZ "Build the libFuzzer targets (clang only; tools/fuzz.sh)" OFF)
 
+# Instruction set. The results do not depend on it: no fused multiply-adds anywhere
+# (-ffp-contract=off; they round differently) and no reassociation (no -ffast-math), so every
+# build computes the same IEEE operations in the same order, and a run gives the same numbers to
+# the bit on any x86-64 processor (.ci/run compares a portable build with this one). What the level
+# changes is speed: x86-64-v4 (AVX-512) gives the force pass 32 vector registers and 8 lanes
+# (docs/performance.md). "auto" takes the highest level the building machine runs; set
+# SINTERDEM_CPU=x86-64 for a binary that runs on any x86-64 processor.
+set(SINTERDEM_CPU "auto" CACHE STRING "Instruction set: auto, x86-64, x86-64-v2, x86-64-v3 or x86-64-v4")
+set(sinterdem_march "")
+if(CMAKE_SYSTEM_PROCESSOR MATCHES "x86_64|AMD64")
+  if(SINTERDEM_CPU STREQUAL "auto")
+    try_run(sinterdem_cpu_ran sinterdem_cpu_built ${CMAKE_BINARY_DIR}/cpu_level
+      SOURCES ${PROJECT_SOURCE_DIR}/cmake/cpu_level.cpp RUN_OUTPUT_VARIABLE sinterdem_cpu_level)
+    if(sinterdem_cpu_built AND sinterdem_cpu_ran EQUAL 0 AND sinterdem_cpu_level GREATER 1)
+      set(sinterdem_march "x86-64-v${sinterdem_cpu_level}")
+    else()
+      set(sinterdem_march "x86-64")
+    endif()
+  else()
+    set(sinterdem_march "${SINTERDEM_CPU}")
+  endif()
+  message(STATUS "sinterdem: instruction set ${sinterdem_march}")
+  add_compile_options(-march=${sinterdem_march})
+endif()
+# GCC 12's straight-line (SLP) vectoriser fuses a product and a sum into vfmaddsub even with
+# -ffp-contract=off (seen in a Jacobi rotation); it gains nothing measurable here, so it is off.
+# The test Build.NoFusedMultiplyAdd fails if a fused multiply-add reaches the binary anyway.
+add_compile_options(-ffp-contract=off $<$<CXX_COMPILER_ID:GNU>:-fno-tree-slp-vectorize>
+  $<$<CXX_COMPILER_ID:Clang>:-fno-slp-vectorize>)
+
 find_package(OpenMP REQUIRED)
 find_package(fmt REQUIRED)
 find_package(CLI11 REQUIRED)
@@ -35,9 +65,10 @@ endif()
 set(CMAKE_CXX_FLAGS_RELEASE "-O3 -DNDEBUG")
 
 file(GLOB_RECURSE SINTERDEM_SOURCES CONFIGURE_DEPENDS src/sinterdem/*.cpp)
-# The batched contact law is built twice, for baseline x86-64 and for AVX2 (chosen at run time).
-# Neither flag changes a result: no errno from sqrt, and no assumption that floating-point
-# exceptions trap, which lets the branches of the law become selects. No FMA (it rounds differently).
+# The batched contact law is built twice, at the build's instruction set and with AVX2 added (chosen
+# at run time, so a portable build still uses AVX2 where the processor has it). Neither flag changes
+# a result: no errno from sqrt, and no assumption that floating-point exceptions trap, which lets
+# the branches of the law become selects. No FMA (it rounds differently).
 set_source_files_properties(src/sinterdem/contact/frictional_batch_base.cpp PROPERTIES
   COMPILE_OPTIONS "-fno-math-errno;-fno-trapping-math")
 set_source_files_properties(src/sinterdem/contact/frictional_batch_avx2.cpp PROPERTIES

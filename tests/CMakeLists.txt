@@ -14,3 +14,13 @@ foreach(tier unit physics)
     gtest_discover_tests(test_${tier} PROPERTIES LABELS ${tier} DISCOVERY_TIMEOUT 60)
   endif()
 endforeach()
+
+# No fused multiply-add in any binary, whatever the instruction set (CMakeLists.txt): a run then
+# gives the same numbers on every x86-64 processor (tools/isa_check.sh compares two builds).
+find_program(SINTERDEM_OBJDUMP objdump)
+if(SINTERDEM_OBJDUMP)
+  add_test(NAME Build.NoFusedMultiplyAdd
+    COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/support/no_fused_multiply_add.sh ${SINTERDEM_OBJDUMP}
+      $<TARGET_FILE:sinterdem> $<TARGET_FILE:test_unit> $<TARGET_FILE:test_physics>)
+  set_tests_properties(Build.NoFusedMultiplyAdd PROPERTIES LABELS unit)
+endif()

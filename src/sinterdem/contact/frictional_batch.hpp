@@ -1,6 +1,7 @@
 // The frictional contact law (hertz_mindlin.hpp) for a batch of contacts at once, one array per
-// quantity, so the compiler can evaluate several contacts per instruction (SSE2 on any x86-64,
-// AVX2 where the processor has it, chosen at run time). Every lane does exactly the operations of
+// quantity, so the compiler can evaluate several contacts per instruction (at the build's
+// instruction set, CMakeLists.txt, with an AVX2 build beside it that is chosen at run time where
+// the processor has it: a portable build still gets AVX2). Every lane does exactly the operations of
 // kelvin_voigt_normal_root and mindlin_coulomb_tangential_root, in the same order, with the
 // branches as selects: the results equal the scalar laws' to the bit on either path
 // (test_frictional_batch checks it), so they do not depend on the processor either.

@@ -547,37 +547,66 @@ double Simulation::compute_forces(bool kick, double half_dt) {
     Vec3* t = p_.t.data();
     Vec3* torque_late = torque_late_.data();
     std::vector<std::atomic<std::uint32_t>> layer_done(layers);
-    // Adds a contact's force F on i (and -F on j) and its torques; a late pair keeps j's torque
-    // for pass 2 (its force is the pair's).
-    auto apply = [&](std::uint32_t k, std::uint32_t i, std::uint32_t j, bool late, const Vec3& fk, const Vec3& ti,
-                     const Vec3& tj) {
-        f[i] += fk;
-        t[i] += ti;
-        if (late) {
-            torque_late[k] = tj;
-            return;
-        }
-        f[j] -= fk;
-        t[j] += tj;
-    };
+    // The pair arrays the frictional path touches, as plain pointers: a byte store through
+    // pc_.touching could otherwise alias every vector's own pointers and force their reload.
+    std::uint8_t* const pc_touching = pc_.touching.data();
+    const std::uint8_t* const pc_state = pc_.state.data();
+    Vec3* const pc_tangential = pc_.tangential.data();
+    Vec3* const pc_force = pc_.force.data();
+    double* const pc_elastic = pc_.normal_elastic.data();
+    const std::uint8_t* const active = sintering_active_.data();
+    bool uniform_params = true;
+    for (std::size_t q = 1; q < pair_params_.size(); ++q) {
+        const PairParameters& a = pair_params_[q];
+        const PairParameters& b = pair_params_[0];
+        uniform_params = uniform_params && a.e_star == b.e_star && a.g_star == b.g_star &&
+                         a.friction == b.friction && a.damping_ratio == b.damping_ratio;
+    }
     double z = 0.0;
-#pragma omp parallel if (n >= kParallelMin)
+    // Each thread has its own copies of the pointers (firstprivate): shared ones would be read
+    // through the outlined region's argument block after every store.
+#pragma omp parallel if (n >= kParallelMin)                                                                  \
+    firstprivate(x, v, w, rad, inv_m, mat, begin, partner, image, shift, params, nm, neck_law, layer, layers, f, t, \
+                     torque_late, pc_touching, pc_state, pc_tangential, pc_force, pc_elastic, active, uniform_params, dt)
     {
+        // Adds a contact's force F on i (and -F on j) and its torques; a late pair keeps j's torque
+        // for pass 2 (its force is the pair's).
+        auto apply = [&](std::uint32_t k, std::uint32_t i, std::uint32_t j, bool late, const Vec3& fk, const Vec3& ti,
+                         const Vec3& tj) {
+            f[i] += fk;
+            t[i] += ti;
+            if (late) {
+                torque_late[k] = tj;
+                return;
+            }
+            f[j] -= fk;
+            t[j] += tj;
+        };
         FrictionalBatch batch;
         std::uint32_t batch_pair[FrictionalBatch::kSize], batch_owner[FrictionalBatch::kSize];
         std::uint32_t late_from = 0;  // partners from here on are late in the current layer
+        // With one set of pair parameters (one material, or one pair of them in contact) the
+        // batch's parameter lanes are filled once here and never copied per contact.
+        if (uniform_params) {
+            std::fill_n(batch.e_star, FrictionalBatch::kSize, params[0].e_star);
+            std::fill_n(batch.g_star, FrictionalBatch::kSize, params[0].g_star);
+            std::fill_n(batch.friction, FrictionalBatch::kSize, params[0].friction);
+            std::fill_n(batch.damping_ratio, FrictionalBatch::kSize, params[0].damping_ratio);
+        }
+        int count = 0;  // the batch's fill, kept in a register while it is gathered
         auto flush = [&] {
+            batch.count = count;
             evaluate_frictional_batch(batch, dt);
-            for (int l = 0; l < batch.count; ++l) {
+            for (int l = 0; l < count; ++l) {
                 const std::uint32_t k = batch_pair[l], j = partner[k];
                 const Vec3 fk{batch.fx[l], batch.fy[l], batch.fz[l]};
-                pc_.force[k] = fk;
-                pc_.tangential[k] = {batch.hx[l], batch.hy[l], batch.hz[l]};
-                pc_.normal_elastic[k] = batch.fe[l];  // (normal_sintering: 0 in this regime, never set)
+                pc_force[k] = fk;
+                pc_tangential[k] = {batch.hx[l], batch.hy[l], batch.hz[l]};
+                pc_elastic[k] = batch.fe[l];  // (normal_sintering: 0 in this regime, never set)
                 apply(k, batch_owner[l], j, j >= late_from, fk, {batch.tix[l], batch.tiy[l], batch.tiz[l]},
                       {batch.tjx[l], batch.tjy[l], batch.tjz[l]});
             }
-            batch.count = 0;
+            count = 0;
         };
         // Each thread sweeps a contiguous block of layers holding about its share of the particles
         // (the same particles the static loops of the drift and of pass 2 give it, so they find
@@ -622,17 +651,17 @@ double Simulation::compute_forces(bool kick, double half_dt) {
                     const Vec3 d = x[j] + shift[image[k]] - xi;
                     const double rj = rad[j], rsum = ri + rj;
                     const double dist2 = norm2(d);
-                    const std::uint8_t previous = pc_.state[k];
+                    const std::uint8_t previous = pc_state[k];
                     const std::size_t pair = std::size_t(mat[i]) * nm + mat[j];
                     const PairParameters& pp = row[mat[j]];
-                    if (previous == kFrictional && !sintering_active_[pair]) {
+                    if (previous == kFrictional && !active[pair]) {
                         // Written into the next slot of the batch whether it touches or not, and kept
                         // only if it does: no unpredictable branch on contact. The history of a pair
                         // that did not touch at the last step is zero, whatever its slot holds.
                         // (A NaN distance counts as a contact, so that its force names the fault.)
-                        const bool touch = !(dist2 >= rsum * rsum), had = pc_.touching[k] != 0;
-                        pc_.touching[k] = touch;
-                        const int l = batch.count;
+                        const bool touch = !(dist2 >= rsum * rsum), had = pc_touching[k] != 0;
+                        pc_touching[k] = touch;
+                        const int l = count;
                         batch_pair[l] = k;
                         batch_owner[l] = i;
                         batch.dx[l] = d.x;
@@ -653,16 +682,18 @@ double Simulation::compute_forces(bool kick, double half_dt) {
                         batch.wjz[l] = w[j].z;
                         batch.inv_mi[l] = inv_mi;
                         batch.inv_mj[l] = inv_m[j];
-                        batch.e_star[l] = pp.e_star;
-                        batch.g_star[l] = pp.g_star;
-                        batch.friction[l] = pp.friction;
-                        batch.damping_ratio[l] = pp.damping_ratio;
-                        const Vec3 h = had ? pc_.tangential[k] : Vec3{};
+                        if (!uniform_params) {
+                            batch.e_star[l] = pp.e_star;
+                            batch.g_star[l] = pp.g_star;
+                            batch.friction[l] = pp.friction;
+                            batch.damping_ratio[l] = pp.damping_ratio;
+                        }
+                        const Vec3 h = had ? pc_tangential[k] : Vec3{};
                         batch.hx[l] = h.x;
                         batch.hy[l] = h.y;
                         batch.hz[l] = h.z;
-                        batch.count = l + touch;
-                        if (batch.count == FrictionalBatch::kSize) flush();
+                        count = l + touch;
+                        if (count == FrictionalBatch::kSize) flush();
                         continue;
                     }
                     // A bond holds beyond contact (it carries tension); a frictional contact ends there.
@@ -740,7 +771,7 @@ double Simulation::compute_forces(bool kick, double half_dt) {
                     apply(k, i, j, j >= late_from, fk, di * nxf, dj * nxf);
                 }
             }
-            if (batch.count > 0) flush();
+            if (count > 0) flush();
             layer_done[s].store(1, std::memory_order_release);
         }
 #pragma omp barrier
