@@ -116,6 +116,30 @@ int neighbour_cells(const CellGrid& g, const std::array<int, 3>& c,
     return count;
 }
 
+// Neighbour cells that follow one another in the grid's order (a row along x) and share their
+// image, merged into one range: their particles are one contiguous index range, so a particle's
+// candidates come from 9 runs of about ten instead of 27 of about three (the short loops' exits
+// were most of a build). The candidates keep their order.
+struct CellRange {
+    std::uint32_t first, last;  // cells first..last
+    std::uint8_t image;
+    bool centre;  // holds the cell itself (image 0)
+};
+
+template <int N>
+int merge_rows(const Neighbour (&nb)[N], int count, CellRange (&out)[N]) {
+    int m = 0;
+    for (int e = 0; e < count; ++e) {
+        if (m > 0 && out[m - 1].image == nb[e].image && out[m - 1].last + 1 == nb[e].cell) {
+            out[m - 1].last = nb[e].cell;
+            out[m - 1].centre = out[m - 1].centre || nb[e].centre;
+        } else {
+            out[m++] = {nb[e].cell, nb[e].cell, nb[e].image, nb[e].centre};
+        }
+    }
+    return m;
+}
+
 }  // namespace
 
 void build_pair_list(const CellGrid& grid, const PeriodicBox& box, std::span<const Vec3> x,
@@ -155,26 +179,27 @@ void build_pair_list(const CellGrid& grid, const PeriodicBox& box, std::span<con
         pj.reserve(8 * (grid.cell_start[c1] - grid.cell_start[c0]));
         pi.reserve(pj.capacity());
         Neighbour nb[27];
+        CellRange rows[27];
         for (std::size_t c = c0; c < c1; ++c) {
             const std::uint32_t a = grid.cell_start[c], b = grid.cell_start[c + 1];
             if (a == b) continue;
             const int cz = static_cast<int>(c / (std::size_t(grid.dims[0]) * grid.dims[1]));
             const int cy = static_cast<int>(c / grid.dims[0] % grid.dims[1]);
             const int cx = static_cast<int>(c % grid.dims[0]);
-            const int m = neighbour_cells<1>(grid, {cx, cy, cz}, nb);
+            const int m = merge_rows(nb, neighbour_cells<1>(grid, {cx, cy, cz}, nb), rows);
             for (std::uint32_t i = a; i < b; ++i) {
                 const Vec3 xi = x[i];
                 const double ri = radius[i];
                 const std::size_t before = pj.size();
                 for (int e = 0; e < m; ++e) {
-                    const Vec3 s = shifts[nb[e].image];
-                    const std::uint32_t end = grid.cell_start[nb[e].cell + 1];
-                    for (std::uint32_t j = std::max(grid.cell_start[nb[e].cell], i + 1); j < end; ++j) {
+                    const Vec3 s = shifts[rows[e].image];
+                    const std::uint32_t end = grid.cell_start[rows[e].last + 1];
+                    for (std::uint32_t j = std::max(grid.cell_start[rows[e].first], i + 1); j < end; ++j) {
                         const Vec3 d = x[j] + s - xi;
                         const double cut = ri + radius[j] + skin;
                         if (norm2(d) < cut * cut) {
                             pj.push_back(j);
-                            pi.push_back(nb[e].image);
+                            pi.push_back(rows[e].image);
                         }
                     }
                 }
@@ -261,11 +286,12 @@ bool pair_list_may_miss_contact(const CellGrid& grid, const PeriodicBox& box, st
         if (reach >= 2.0 * min_cell) return true;
         const Vec3 xi = x_build[i];
         Neighbour nb[125];
-        const int cells = neighbour_cells<2>(grid, grid.coords(xi), nb);
-        for (int e = 0; e < cells; ++e) {
-            const Vec3 s = shifts[nb[e].image];
-            for (std::uint32_t j = grid.cell_start[nb[e].cell]; j < grid.cell_start[nb[e].cell + 1]; ++j) {
-                if (j == i && nb[e].centre) continue;
+        CellRange rows[125];
+        const int m = merge_rows(nb, neighbour_cells<2>(grid, grid.coords(xi), nb), rows);
+        for (int e = 0; e < m; ++e) {
+            const Vec3 s = shifts[rows[e].image];
+            for (std::uint32_t j = grid.cell_start[rows[e].first]; j < grid.cell_start[rows[e].last + 1]; ++j) {
+                if (j == i && rows[e].centre) continue;
                 const double dist = norm(x_build[j] + s - xi), rsum = ri + r_build[j];
                 // Listed pairs (gap below the skin at the build) are safe; one at the edge counts
                 // as left out.
