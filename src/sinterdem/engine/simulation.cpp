@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <atomic>
+#include <bit>
 #include <thread>
 
 #include <omp.h>
@@ -523,6 +524,7 @@ double Simulation::compute_forces(bool kick, double half_dt) {
     const std::int32_t* mat = p_.material.data();
     const std::uint32_t* begin = pairs_.begin.data();
     const std::uint32_t* partner = pairs_.partner.data();
+    const std::uint32_t* owner = pairs_.owner.data();
     const std::uint8_t* image = pairs_.image.data();
     const Vec3* shift = shifts_.data();
     const PairParameters* params = pair_params_.data();
@@ -566,7 +568,7 @@ double Simulation::compute_forces(bool kick, double half_dt) {
     // Each thread has its own copies of the pointers (firstprivate): shared ones would be read
     // through the outlined region's argument block after every store.
 #pragma omp parallel if (n >= kParallelMin)                                                                  \
-    firstprivate(x, v, w, rad, inv_m, mat, begin, partner, image, shift, params, nm, neck_law, layer, layers, f, t, \
+    firstprivate(x, v, w, rad, inv_m, mat, begin, partner, owner, image, shift, params, nm, neck_law, layer, layers, f, t, \
                      torque_late, pc_touching, pc_state, pc_tangential, pc_force, pc_elastic, active, uniform_params, dt)
     {
         // Adds a contact's force F on i (and -F on j) and its torques; a late pair keeps j's torque
@@ -642,134 +644,139 @@ double Simulation::compute_forces(bool kick, double half_dt) {
                 }
             }
             late_from = layer[std::min(s + 2, layers)];
-            for (std::uint32_t i = layer[s]; i < layer[s + 1]; ++i) {
+            // One loop over the layer's pairs, the owner's data read for each (from L1): a loop per
+            // particle over its three or four pairs ends unpredictably, which cost more.
+            for (std::uint32_t k = begin[layer[s]]; k < begin[layer[s + 1]]; ++k) {
+                const std::uint32_t i = owner[k];
                 const Vec3 xi = x[i], vi = v[i], wi = w[i];
                 const double ri = rad[i], inv_mi = inv_m[i];
                 const PairParameters* row = params + std::size_t(mat[i]) * nm;
-                for (std::uint32_t k = begin[i]; k < begin[i + 1]; ++k) {
-                    const std::uint32_t j = partner[k];
-                    const Vec3 d = x[j] + shift[image[k]] - xi;
-                    const double rj = rad[j], rsum = ri + rj;
-                    const double dist2 = norm2(d);
-                    const std::uint8_t previous = pc_state[k];
-                    const std::size_t pair = std::size_t(mat[i]) * nm + mat[j];
-                    const PairParameters& pp = row[mat[j]];
-                    if (previous == kFrictional && !active[pair]) {
-                        // Written into the next slot of the batch whether it touches or not, and kept
-                        // only if it does: no unpredictable branch on contact. The history of a pair
-                        // that did not touch at the last step is zero, whatever its slot holds.
-                        // (A NaN distance counts as a contact, so that its force names the fault.)
-                        const bool touch = !(dist2 >= rsum * rsum), had = pc_touching[k] != 0;
-                        pc_touching[k] = touch;
-                        const int l = count;
-                        batch_pair[l] = k;
-                        batch_owner[l] = i;
-                        batch.dx[l] = d.x;
-                        batch.dy[l] = d.y;
-                        batch.dz[l] = d.z;
-                        batch.dist2[l] = dist2;
-                        batch.ri[l] = ri;
-                        batch.rj[l] = rj;
-                        const Vec3 dv = v[j] - vi;
-                        batch.dvx[l] = dv.x;
-                        batch.dvy[l] = dv.y;
-                        batch.dvz[l] = dv.z;
-                        batch.wix[l] = wi.x;
-                        batch.wiy[l] = wi.y;
-                        batch.wiz[l] = wi.z;
-                        batch.wjx[l] = w[j].x;
-                        batch.wjy[l] = w[j].y;
-                        batch.wjz[l] = w[j].z;
-                        batch.inv_mi[l] = inv_mi;
-                        batch.inv_mj[l] = inv_m[j];
-                        if (!uniform_params) {
-                            batch.e_star[l] = pp.e_star;
-                            batch.g_star[l] = pp.g_star;
-                            batch.friction[l] = pp.friction;
-                            batch.damping_ratio[l] = pp.damping_ratio;
-                        }
-                        const Vec3 h = had ? pc_tangential[k] : Vec3{};
-                        batch.hx[l] = h.x;
-                        batch.hy[l] = h.y;
-                        batch.hz[l] = h.z;
-                        count = l + touch;
-                        if (count == FrictionalBatch::kSize) flush();
-                        continue;
+                const std::uint32_t j = partner[k];
+                const Vec3 d = x[j] + shift[image[k]] - xi;
+                const double rj = rad[j], rsum = ri + rj;
+                const double dist2 = norm2(d);
+                const std::uint8_t previous = pc_state[k];
+                const std::size_t pair = std::size_t(mat[i]) * nm + mat[j];
+                const PairParameters& pp = row[mat[j]];
+                if (previous == kFrictional && !active[pair]) {
+                    // Written into the next slot of the batch whether it touches or not, and kept
+                    // only if it does: no unpredictable branch on contact. The history of a pair
+                    // that did not touch at the last step is zero, whatever its slot holds.
+                    // (A NaN distance counts as a contact, so that its force names the fault.)
+                    const bool touch = !(dist2 >= rsum * rsum), had = pc_touching[k] != 0;
+                    pc_touching[k] = touch;
+                    const int l = count;
+                    batch_pair[l] = k;
+                    batch_owner[l] = i;
+                    batch.dx[l] = d.x;
+                    batch.dy[l] = d.y;
+                    batch.dz[l] = d.z;
+                    batch.dist2[l] = dist2;
+                    batch.ri[l] = ri;
+                    batch.rj[l] = rj;
+                    const Vec3 dv = v[j] - vi;
+                    batch.dvx[l] = dv.x;
+                    batch.dvy[l] = dv.y;
+                    batch.dvz[l] = dv.z;
+                    batch.wix[l] = wi.x;
+                    batch.wiy[l] = wi.y;
+                    batch.wiz[l] = wi.z;
+                    batch.wjx[l] = w[j].x;
+                    batch.wjy[l] = w[j].y;
+                    batch.wjz[l] = w[j].z;
+                    batch.inv_mi[l] = inv_mi;
+                    batch.inv_mj[l] = inv_m[j];
+                    if (!uniform_params) {
+                        batch.e_star[l] = pp.e_star;
+                        batch.g_star[l] = pp.g_star;
+                        batch.friction[l] = pp.friction;
+                        batch.damping_ratio[l] = pp.damping_ratio;
                     }
-                    // A bond holds beyond contact (it carries tension); a frictional contact ends there.
-                    if (dist2 >= rsum * rsum && previous == kFrictional) {
-                        pc_.touching[k] = 0;
-                        continue;
-                    }
-                    const double dist = std::sqrt(dist2);
-                    const double inv_dist = 1.0 / dist;
-                    const Vec3 nrm = inv_dist * d;
-                    const double u = rsum - dist;
-                    // Contact point on the radical plane of the two spheres.
-                    const double di = std::clamp(0.5 * (dist + (ri * ri - rj * rj) * inv_dist), 0.0, dist);
-                    const double dj = dist - di;
-                    const Vec3 vrel = v[j] - vi - cross(di * wi + dj * w[j], nrm);
-                    const double vn = dot(vrel, nrm);
-                    const Vec3 vt = vrel - vn * nrm;
-                    const double inv_rsum = 1.0 / rsum;
-                    const double r_star = ri * rj * inv_rsum;
-                    const double m_star = 1.0 / (inv_mi + inv_m[j]);
-                    Vec3& hist = pc_.tangential[k];
-                    rotate_history_into_plane(hist, nrm);
-                    // Regime: a touching pair sinters while the pair is above its onset; a sintered
-                    // pair below the onset is a cohesive bond.
-                    std::uint8_t state = previous;
-                    if (sintering_active_[pair]) {
-                        state = kNeck;
-                    } else if (state == kNeck) {
-                        state = kBond;
-                    }
-                    if (state != previous) hist = Vec3{};  // each regime starts its own shear history
-                    double fn_total = 0.0, fn_elastic = 0.0, fn_sintering = 0.0;
-                    Vec3 ft;
-                    if (state == kNeck) {
-                        const SinteringConfig& sc = *sintering_[pair];
-                        const NeckLaw& law = neck_law[pair];
-                        const double d_eff = law.d_eff;
-                        const NeckPair np{pp.e_star, r_star, sc.driving_force_radius_min ? std::min(ri, rj) : r_star,
-                                          std::min(ri, rj), d_eff};
-                        const NeckState old{pc_.viscous_overlap[k] * rsum, pc_.neck_radius[k] * rsum};
-                        const NeckStep step = advance_neck(law, np, u, dt, old);
-                        pc_.viscous_overlap[k] = step.state.viscous_overlap * inv_rsum;
-                        // A neck that did not grow keeps its stored radius to the bit.
-                        if (step.state.neck_radius != old.neck_radius)
-                            pc_.neck_radius[k] = step.state.neck_radius * inv_rsum;
-                        // Numerical dashpot on the spring branch only (design B.2): c_n (du/dt - du_v/dt).
-                        const double c_n = 2.0 * pp.damping_ratio * std::sqrt(m_star * step.stiffness);
-                        fn_elastic = step.force.maxwell;
-                        fn_sintering = step.force.sintering;
-                        fn_total = step.force.total + c_n * (-vn - step.viscous_rate);
-                        const double a = step.state.neck_radius;
-                        ft = neck_tangential_force(bonded_tangential_stiffness(pp.g_star, a),
-                                                   viscous_tangential_coefficient(law, sc.tangential_viscosity_ratio,
-                                                                                  a, r_star),
-                                                   vt, dt, hist);
-                    } else {
-                        // A bond (a frictional pair never gets here: it goes to the batch).
-                        const BondNormalForce bn =
-                            cohesive_bond_normal(pp.e_star, r_star, u, pc_.viscous_overlap[k] * rsum);
-                        const double c_n = 2.0 * pp.damping_ratio * std::sqrt(m_star * bn.stiffness);
-                        fn_elastic = bn.force;
-                        fn_total = bn.force - c_n * vn;
-                        const double a = pc_.neck_radius[k] * rsum;
-                        const double k_t = bonded_tangential_stiffness(pp.g_star, a);
-                        ft = bonded_tangential_force(pp.g_star, a, vt, dt, hist) +
-                             (2.0 * pp.damping_ratio * std::sqrt(m_star * k_t)) * vt;
-                    }
-                    const Vec3 nxf = cross(nrm, ft);
-                    const Vec3 fk = ft - fn_total * nrm;
-                    pc_.force[k] = fk;
-                    pc_.normal_elastic[k] = fn_elastic;
-                    pc_.normal_sintering[k] = fn_sintering;
-                    pc_.state[k] = state;
-                    pc_.touching[k] = 1;
-                    apply(k, i, j, j >= late_from, fk, di * nxf, dj * nxf);
+                    // The history, or +0 without a branch (whether the pair touched is as good
+                    // as random from one pair to the next): the bits masked, so the value is
+                    // kept exactly.
+                    const std::uint64_t keep = had ? ~std::uint64_t{0} : 0;
+                    const Vec3& h = pc_tangential[k];
+                    batch.hx[l] = std::bit_cast<double>(std::bit_cast<std::uint64_t>(h.x) & keep);
+                    batch.hy[l] = std::bit_cast<double>(std::bit_cast<std::uint64_t>(h.y) & keep);
+                    batch.hz[l] = std::bit_cast<double>(std::bit_cast<std::uint64_t>(h.z) & keep);
+                    count = l + touch;
+                    if (count == FrictionalBatch::kSize) flush();
+                    continue;
                 }
+                // A bond holds beyond contact (it carries tension); a frictional contact ends there.
+                if (dist2 >= rsum * rsum && previous == kFrictional) {
+                    pc_.touching[k] = 0;
+                    continue;
+                }
+                const double dist = std::sqrt(dist2);
+                const double inv_dist = 1.0 / dist;
+                const Vec3 nrm = inv_dist * d;
+                const double u = rsum - dist;
+                // Contact point on the radical plane of the two spheres.
+                const double di = std::clamp(0.5 * (dist + (ri * ri - rj * rj) * inv_dist), 0.0, dist);
+                const double dj = dist - di;
+                const Vec3 vrel = v[j] - vi - cross(di * wi + dj * w[j], nrm);
+                const double vn = dot(vrel, nrm);
+                const Vec3 vt = vrel - vn * nrm;
+                const double inv_rsum = 1.0 / rsum;
+                const double r_star = ri * rj * inv_rsum;
+                const double m_star = 1.0 / (inv_mi + inv_m[j]);
+                Vec3& hist = pc_.tangential[k];
+                rotate_history_into_plane(hist, nrm);
+                // Regime: a touching pair sinters while the pair is above its onset; a sintered
+                // pair below the onset is a cohesive bond.
+                std::uint8_t state = previous;
+                if (sintering_active_[pair]) {
+                    state = kNeck;
+                } else if (state == kNeck) {
+                    state = kBond;
+                }
+                if (state != previous) hist = Vec3{};  // each regime starts its own shear history
+                double fn_total = 0.0, fn_elastic = 0.0, fn_sintering = 0.0;
+                Vec3 ft;
+                if (state == kNeck) {
+                    const SinteringConfig& sc = *sintering_[pair];
+                    const NeckLaw& law = neck_law[pair];
+                    const double d_eff = law.d_eff;
+                    const NeckPair np{pp.e_star, r_star, sc.driving_force_radius_min ? std::min(ri, rj) : r_star,
+                                      std::min(ri, rj), d_eff};
+                    const NeckState old{pc_.viscous_overlap[k] * rsum, pc_.neck_radius[k] * rsum};
+                    const NeckStep step = advance_neck(law, np, u, dt, old);
+                    pc_.viscous_overlap[k] = step.state.viscous_overlap * inv_rsum;
+                    // A neck that did not grow keeps its stored radius to the bit.
+                    if (step.state.neck_radius != old.neck_radius)
+                        pc_.neck_radius[k] = step.state.neck_radius * inv_rsum;
+                    // Numerical dashpot on the spring branch only (design B.2): c_n (du/dt - du_v/dt).
+                    const double c_n = 2.0 * pp.damping_ratio * std::sqrt(m_star * step.stiffness);
+                    fn_elastic = step.force.maxwell;
+                    fn_sintering = step.force.sintering;
+                    fn_total = step.force.total + c_n * (-vn - step.viscous_rate);
+                    const double a = step.state.neck_radius;
+                    ft = neck_tangential_force(bonded_tangential_stiffness(pp.g_star, a),
+                                               viscous_tangential_coefficient(law, sc.tangential_viscosity_ratio,
+                                                                              a, r_star),
+                                               vt, dt, hist);
+                } else {
+                    // A bond (a frictional pair never gets here: it goes to the batch).
+                    const BondNormalForce bn =
+                        cohesive_bond_normal(pp.e_star, r_star, u, pc_.viscous_overlap[k] * rsum);
+                    const double c_n = 2.0 * pp.damping_ratio * std::sqrt(m_star * bn.stiffness);
+                    fn_elastic = bn.force;
+                    fn_total = bn.force - c_n * vn;
+                    const double a = pc_.neck_radius[k] * rsum;
+                    const double k_t = bonded_tangential_stiffness(pp.g_star, a);
+                    ft = bonded_tangential_force(pp.g_star, a, vt, dt, hist) +
+                         (2.0 * pp.damping_ratio * std::sqrt(m_star * k_t)) * vt;
+                }
+                const Vec3 nxf = cross(nrm, ft);
+                const Vec3 fk = ft - fn_total * nrm;
+                pc_.force[k] = fk;
+                pc_.normal_elastic[k] = fn_elastic;
+                pc_.normal_sintering[k] = fn_sintering;
+                pc_.state[k] = state;
+                pc_.touching[k] = 1;
+                apply(k, i, j, j >= late_from, fk, di * nxf, dj * nxf);
             }
             if (count > 0) flush();
             layer_done[s].store(1, std::memory_order_release);
