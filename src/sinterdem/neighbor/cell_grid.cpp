@@ -174,10 +174,9 @@ void build_pair_list(const CellGrid& grid, const PeriodicBox& box, std::span<con
         const std::size_t c1 = t + 1 == threads ? nc : std::min(nc, cell_of_particle(n * (t + 1) / threads) + 1);
         std::vector<std::uint32_t>& pj = partners[t];
         std::vector<std::uint8_t>& pi = images[t];
-        pj.clear();
-        pi.clear();
-        pj.reserve(8 * (grid.cell_start[c1] - grid.cell_start[c0]));
-        pi.reserve(pj.capacity());
+        pj.resize(8 * std::size_t(grid.cell_start[c1] - grid.cell_start[c0]));
+        pi.resize(pj.size());
+        std::size_t used = 0;
         Neighbour nb[27];
         CellRange rows[27];
         for (std::size_t c = c0; c < c1; ++c) {
@@ -187,26 +186,36 @@ void build_pair_list(const CellGrid& grid, const PeriodicBox& box, std::span<con
             const int cy = static_cast<int>(c / grid.dims[0] % grid.dims[1]);
             const int cx = static_cast<int>(c % grid.dims[0]);
             const int m = merge_rows(nb, neighbour_cells<1>(grid, {cx, cy, cz}, nb), rows);
+            // Room for every candidate of the cell's particles, so that each is written whether it
+            // is kept or not (no unpredictable branch: about one in twelve is).
+            std::size_t room = 0;
+            for (int e = 0; e < m; ++e) room += grid.cell_start[rows[e].last + 1] - grid.cell_start[rows[e].first];
+            if (used + room * (b - a) > pj.size()) {
+                pj.resize(2 * (used + room * (b - a)));
+                pi.resize(pj.size());
+            }
             for (std::uint32_t i = a; i < b; ++i) {
                 const Vec3 xi = x[i];
                 const double ri = radius[i];
-                const std::size_t before = pj.size();
+                const std::size_t before = used;
                 for (int e = 0; e < m; ++e) {
                     const Vec3 s = shifts[rows[e].image];
+                    const std::uint8_t image = rows[e].image;
                     const std::uint32_t end = grid.cell_start[rows[e].last + 1];
                     for (std::uint32_t j = std::max(grid.cell_start[rows[e].first], i + 1); j < end; ++j) {
                         const Vec3 d = x[j] + s - xi;
                         const double cut = ri + radius[j] + skin;
-                        if (norm2(d) < cut * cut) {
-                            pj.push_back(j);
-                            pi.push_back(rows[e].image);
-                        }
+                        pj[used] = j;
+                        pi[used] = image;
+                        used += norm2(d) < cut * cut;
                     }
                 }
-                out.begin[i + 1] = static_cast<std::uint32_t>(pj.size() - before);
+                out.begin[i + 1] = static_cast<std::uint32_t>(used - before);
             }
         }
-        offset[t + 1] = pj.size();
+        pj.resize(used);
+        pi.resize(used);
+        offset[t + 1] = used;
 #pragma omp barrier
 #pragma omp single
         {
