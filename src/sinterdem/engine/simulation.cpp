@@ -587,8 +587,8 @@ double Simulation::compute_forces(bool kick, double half_dt) {
         FrictionalBatch batch;
         std::uint32_t batch_pair[FrictionalBatch::kSize], batch_owner[FrictionalBatch::kSize];
         std::uint32_t late_from = 0;  // partners from here on are late in the current layer
-        // With one set of pair parameters (one material, or one pair of them in contact) the
-        // batch's parameter lanes are filled once here and never copied per contact.
+        // When every pair of materials has the same parameters (one material, say) the batch's
+        // parameter lanes are filled once here and never copied per contact.
         if (uniform_params) {
             std::fill_n(batch.e_star, FrictionalBatch::kSize, params[0].e_star);
             std::fill_n(batch.g_star, FrictionalBatch::kSize, params[0].g_star);
