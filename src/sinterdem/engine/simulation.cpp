@@ -610,16 +610,22 @@ double Simulation::compute_forces(bool kick, double half_dt) {
             }
             count = 0;
         };
-        // Each thread sweeps a contiguous block of layers holding about its share of the particles
-        // (the same particles the static loops of the drift and of pass 2 give it, so they find
+        // Each thread sweeps a contiguous block of layers holding about its share of the pairs
+        // (about the particles the static loops of the drift and of pass 2 give it, so they find
         // them in its cache): its even layers, then its odd ones, those next to another thread's
         // block last, as they may wait for it.
         const auto threads = static_cast<std::size_t>(omp_get_num_threads());
         const auto me = static_cast<std::size_t>(omp_get_thread_num());
+        // The blocks hold equal numbers of pairs, not of particles: the first layer also owns the
+        // pairs across the periodic z boundary, the last none beyond itself, which left the
+        // first block about a tenth more work.
+        const std::uint64_t pair_total = begin[n];
         const auto block_edge = [&](std::size_t part) {  // the first layer of the part-th block
             if (part >= threads) return layers;
-            const auto target = static_cast<std::uint32_t>(n * part / threads);
-            return static_cast<std::size_t>(std::lower_bound(layer, layer + layers, target) - layer);
+            const auto target = static_cast<std::uint32_t>(pair_total * part / threads);
+            std::size_t q = 0;
+            while (q < layers && begin[layer[q]] < target) ++q;
+            return q;
         };
         const std::size_t b0 = block_edge(me), b1 = std::max(b0, block_edge(me + 1));
         std::vector<std::size_t> sweep;
