@@ -795,8 +795,11 @@ double Simulation::compute_forces(bool kick, double half_dt) {
         const Vec3 g = gravity_;
         const bool gravity = g.x != 0.0 || g.y != 0.0 || g.z != 0.0;
         const double alpha = case_.simulation.local_damping;
-#pragma omp for schedule(static) reduction(+ : z)
-        for (std::size_t i = 0; i < n; ++i) {
+        // Each thread takes the particles of its own block of layers, which it has just swept.
+        const std::size_t p0 = layers > 0 ? layer[b0] : (me == 0 ? 0 : n);
+        const std::size_t p1 = layers > 0 ? layer[b1] : n;
+        double zt = 0.0;
+        for (std::size_t i = p0; i < p1; ++i) {
             Vec3 fi = f[i], ti = t[i];
             for (std::uint32_t s = lb[i]; s < lb[i + 1]; ++s) {
                 const std::uint32_t k = lp[s];
@@ -841,8 +844,11 @@ double Simulation::compute_forces(bool kick, double half_dt) {
             const Vec3 wi = p_.w[i] + (half_dt * p_.inv_inertia[i]) * damped(ti, p_.w[i], alpha);
             p_.v[i] = vi;
             p_.w[i] = wi;
-            z += (((vi.x + vi.y) + (vi.z + wi.x)) + (wi.y + wi.z)) * 0.0;
+            zt += (((vi.x + vi.y) + (vi.z + wi.x)) + (wi.y + wi.z)) * 0.0;
         }
+        // Exactly 0 unless a velocity is not finite, whatever the order of the threads' sums.
+#pragma omp atomic
+        z += zt;
     }
 
     // Wall reactions (deterministic sums over particles).
