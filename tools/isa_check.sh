@@ -3,7 +3,8 @@
 # own folder and runs a short hot-pressing study (300 particles: generation, frictional contacts,
 # necks, bonds, walls, servo, thermal expansion) with it on one thread and with the build of
 # tools/test.sh (the machine's own instruction set, CMakeLists.txt) on two; every output file must
-# be the same to the byte, except the wall-clock figures of summary.json and the run's own paths.
+# be the same to the byte, except the wall-clock figures of summary.json, the run's own paths, and
+# the checkpoint (its header holds the wall time, and a checksum over it).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 source tools/deps.sh

@@ -122,6 +122,11 @@ Simulation::Simulation(const Case& c) : case_(c) {
                     neck_laws_[std::size_t(a) * nm_ + b] = make_neck_law(*ic->sintering, 0.0);
                 }
             }
+    for (const PairParameters& q : pair_params_) {
+        const PairParameters& first = pair_params_[0];
+        uniform_pair_params_ = uniform_pair_params_ && q.e_star == first.e_star && q.g_star == first.g_star &&
+                               q.friction == first.friction && q.damping_ratio == first.damping_ratio;
+    }
 
     // Periodic box.
     if (case_.domain.present) {
@@ -549,21 +554,15 @@ double Simulation::compute_forces(bool kick, double half_dt) {
     Vec3* t = p_.t.data();
     Vec3* torque_late = torque_late_.data();
     std::vector<std::atomic<std::uint32_t>> layer_done(layers);
-    // The pair arrays the frictional path touches, as plain pointers: a byte store through
+    // The pair arrays the pass touches every step, as plain pointers: a byte store through
     // pc_.touching could otherwise alias every vector's own pointers and force their reload.
     std::uint8_t* const pc_touching = pc_.touching.data();
-    const std::uint8_t* const pc_state = pc_.state.data();
+    std::uint8_t* const pc_state = pc_.state.data();
     Vec3* const pc_tangential = pc_.tangential.data();
     Vec3* const pc_force = pc_.force.data();
     double* const pc_elastic = pc_.normal_elastic.data();
     const std::uint8_t* const active = sintering_active_.data();
-    bool uniform_params = true;
-    for (std::size_t q = 1; q < pair_params_.size(); ++q) {
-        const PairParameters& a = pair_params_[q];
-        const PairParameters& b = pair_params_[0];
-        uniform_params = uniform_params && a.e_star == b.e_star && a.g_star == b.g_star &&
-                         a.friction == b.friction && a.damping_ratio == b.damping_ratio;
-    }
+    const bool uniform_params = uniform_pair_params_;
     double z = 0.0;
     // Each thread has its own copies of the pointers (firstprivate): shared ones would be read
     // through the outlined region's argument block after every store.
@@ -611,9 +610,9 @@ double Simulation::compute_forces(bool kick, double half_dt) {
             count = 0;
         };
         // Each thread sweeps a contiguous block of layers holding about its share of the pairs
-        // (about the particles the static loops of the drift and of pass 2 give it, so they find
-        // them in its cache): its even layers, then its odd ones, those next to another thread's
-        // block last, as they may wait for it.
+        // (pass 2 then takes the same block's particles, which it finds in its cache): its even
+        // layers, then its odd ones, those next to another thread's block last, as they may wait
+        // for it.
         const auto threads = static_cast<std::size_t>(omp_get_num_threads());
         const auto me = static_cast<std::size_t>(omp_get_thread_num());
         // The blocks hold equal numbers of pairs, not of particles: the first layer also owns the
@@ -712,7 +711,7 @@ double Simulation::compute_forces(bool kick, double half_dt) {
                 }
                 // A bond holds beyond contact (it carries tension); a frictional contact ends there.
                 if (dist2 >= rsum * rsum && previous == kFrictional) {
-                    pc_.touching[k] = 0;
+                    pc_touching[k] = 0;
                     continue;
                 }
                 const double dist = std::sqrt(dist2);
@@ -728,12 +727,12 @@ double Simulation::compute_forces(bool kick, double half_dt) {
                 const double inv_rsum = 1.0 / rsum;
                 const double r_star = ri * rj * inv_rsum;
                 const double m_star = 1.0 / (inv_mi + inv_m[j]);
-                Vec3& hist = pc_.tangential[k];
+                Vec3& hist = pc_tangential[k];
                 rotate_history_into_plane(hist, nrm);
                 // Regime: a touching pair sinters while the pair is above its onset; a sintered
                 // pair below the onset is a cohesive bond.
                 std::uint8_t state = previous;
-                if (sintering_active_[pair]) {
+                if (active[pair]) {
                     state = kNeck;
                 } else if (state == kNeck) {
                     state = kBond;
@@ -777,11 +776,11 @@ double Simulation::compute_forces(bool kick, double half_dt) {
                 }
                 const Vec3 nxf = cross(nrm, ft);
                 const Vec3 fk = ft - fn_total * nrm;
-                pc_.force[k] = fk;
-                pc_.normal_elastic[k] = fn_elastic;
+                pc_force[k] = fk;
+                pc_elastic[k] = fn_elastic;
                 pc_.normal_sintering[k] = fn_sintering;
-                pc_.state[k] = state;
-                pc_.touching[k] = 1;
+                pc_state[k] = state;
+                pc_touching[k] = 1;
                 apply(k, i, j, j >= late_from, fk, di * nxf, dj * nxf);
             }
             if (count > 0) flush();
@@ -803,7 +802,7 @@ double Simulation::compute_forces(bool kick, double half_dt) {
             Vec3 fi = f[i], ti = t[i];
             for (std::uint32_t s = lb[i]; s < lb[i + 1]; ++s) {
                 const std::uint32_t k = lp[s];
-                fi -= pc_.force[k];
+                fi -= pc_force[k];
                 ti += torque_late[k];
             }
             for (std::size_t wl = 0; wl < nw; ++wl) {

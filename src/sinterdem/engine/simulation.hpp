@@ -227,6 +227,7 @@ private:
     PeriodicBox box_;
     std::vector<Vec3> shifts_;
     std::vector<PairParameters> pair_params_;  // [mi * nm + mj]
+    bool uniform_pair_params_ = true;           // every pair of materials has the same parameters
     std::vector<PairParameters> wall_params_;  // [mi * nw + w]
     std::vector<double> alpha_, t_ref_;        // per material
     // Sintering per material pair [mi * nm + mj]: the config (nullptr: the pair does not sinter),
