@@ -654,6 +654,51 @@ TEST(ForcePass, ParticleForcesAreTheirPairSumsAcrossThePeriodicZBoundary) {
     }
 }
 
+// Two spheres touching across the periodic z boundary, then flying apart: the pair is a late one
+// (owner in the first layer, partner in the last), and once it lets go neither sphere may keep
+// any of its last force until the next rebuild, so momentum stays what it was.
+TEST(ForcePass, ALatePairThatLetsGoLeavesNoForceBehind) {
+    // Elastic (e = 1): with damping the force is clipped to exactly zero before the spheres part.
+    sdem::Case c = die_case(0.4, 0.3, 0.0, 1.0);
+    const double len = 12 * kRadius;
+    c.simulation.neighbor_skin = 0.5 * kRadius;  // no rebuild while they separate
+    c.domain.present = true;
+    c.domain.min = {0, 0, 0};
+    c.domain.max = {len, len, len};
+    c.domain.periodic = {true, true, true};
+    const double gap = 0.99 * kRadius, v0 = 0.5;
+    c.particles.records.push_back(rig::particle(1, "NiAl", {0.5 * len, 0.5 * len, gap}, kRadius, {0.1, 0, v0}, {}));
+    c.particles.records.push_back(
+        rig::particle(2, "NiAl", {0.5 * len, 0.5 * len, len - gap}, kRadius, {0, 0.2, -v0}, {}));
+    sdem::Simulation sim(c);
+    const double dt = 0.02 * sim.critical_time_step();
+    sim.advance(dt);
+    ASSERT_EQ(sim.pairs().late.size(), 1u);
+    ASSERT_EQ(touching_pairs(sim), 1);
+    const auto momentum = [&] {
+        const auto& p = sim.particles();
+        return p.mass[0] * p.v[0] + p.mass[1] * p.v[1];
+    };
+    const Vec3 p0 = momentum();
+    const std::uint64_t builds = sim.neighbor_builds();
+    int steps = 0;
+    while (touching_pairs(sim) == 1 && steps < 100000) {
+        sim.advance(dt);
+        ++steps;
+    }
+    ASSERT_EQ(touching_pairs(sim), 0) << "still touching after " << steps << " steps";
+    for (int k = 0; k < 10; ++k) sim.advance(dt);
+    ASSERT_EQ(sim.neighbor_builds(), builds);
+    ASSERT_EQ(sim.pairs().late.size(), 1u);
+    const auto& p = sim.particles();
+    EXPECT_EQ(sdem::norm(p.f[0]), 0.0);
+    EXPECT_EQ(sdem::norm(p.f[1]), 0.0);
+    EXPECT_EQ(sdem::norm(p.t[0]), 0.0);
+    EXPECT_EQ(sdem::norm(p.t[1]), 0.0);
+    const double scale = p.mass[0] * v0;
+    EXPECT_LE(sdem::norm(momentum() - p0), 1e-12 * scale);
+}
+
 Snapshot run_lattice_case(int m, int threads, int steps) {
     omp_set_num_threads(threads);
     sdem::Simulation sim(periodic_lattice_case(m));

@@ -802,6 +802,8 @@ double Simulation::compute_forces(bool kick, double half_dt) {
             Vec3 fi = f[i], ti = t[i];
             for (std::uint32_t s = lb[i]; s < lb[i + 1]; ++s) {
                 const std::uint32_t k = lp[s];
+                // A pair that let go keeps its last force in its slot until the next build.
+                if (!pc_touching[k]) continue;
                 fi -= pc_force[k];
                 ti += torque_late[k];
             }
