@@ -6,6 +6,7 @@
 #include <omp.h>
 
 #include <algorithm>
+#include <bit>
 #include <chrono>
 #include <cmath>
 #include <cstdint>
@@ -19,6 +20,7 @@
 #include "sinterdem/analysis/stress.hpp"
 #include "sinterdem/core/constants.hpp"
 #include "sinterdem/core/parallel.hpp"
+#include "sinterdem/engine/frictional_sweep.hpp"
 #include "sinterdem/engine/simulation.hpp"
 #include "support/rig.hpp"
 
@@ -728,6 +730,73 @@ TEST(Determinism, LayerSweepIsBitIdenticalForOneTwoAndThreeThreads) {
                       bit_equal(one.t[k], other.t[k])))
                     ++differing;
             EXPECT_EQ(differing, 0) << m << "^3 particles, " << threads << " threads";
+        }
+    }
+    omp_set_num_threads(saved);
+}
+
+// The vector sweep of frictional layers (AVX-512 builds, frictional_sweep.hpp) against the
+// pair-by-pair path every build has: the same bits after 300 steps with rebuilds, on one and two
+// threads, for a periodic lattice of one material (the batch's parameters filled once) and of two
+// (filled per contact), and for spheres thrown about between walls under gravity, whose pairs
+// part and touch again between builds (a history that should have been dropped would show). The
+// pair contacts are compared too: touching flags, forces, histories and elastic forces.
+TEST(ForcePass, VectorSweepEqualsThePairByPairPath) {
+    if (!sdem::frictional_sweep_available()) GTEST_SKIP() << "this build has no vector sweep (no AVX-512)";
+    struct Run {
+        Snapshot state;
+        std::vector<std::uint8_t> touching;
+        std::vector<Vec3> force, tangential;
+        std::vector<double> elastic;
+    };
+    const auto run = [](const sdem::Case& c, bool vector) {
+        sdem::detail::enable_frictional_sweep(vector);
+        sdem::Simulation sim(c);
+        const double dt = sim.critical_time_step();
+        for (int k = 0; k < 300; ++k) sim.advance(dt);
+        sdem::detail::enable_frictional_sweep(true);
+        const auto& pc = sim.pair_contacts();
+        Run r{snapshot_of(sim), pc.touching, {}, {}, {}};
+        for (std::size_t k = 0; k < pc.touching.size(); ++k) {
+            if (!pc.touching[k]) continue;
+            r.force.push_back(pc.force[k]);
+            r.tangential.push_back(pc.tangential[k]);
+            r.elastic.push_back(pc.normal_elastic[k]);
+        }
+        return r;
+    };
+    const int saved = omp_get_max_threads();
+    for (const char* name : {"lattice, one material", "lattice, two materials", "thrown between walls"}) {
+        sdem::Case c = name[0] == 't' ? determinism_case() : periodic_lattice_case(14);
+        c.simulation.neighbor_skin = 0.05 * kRadius;  // fewer builds: more partings between them
+        if (std::string(name).find("two") != std::string::npos) {
+            c.materials.push_back(rig::material("Al2O3", 3950.0, 380e9, 0.25));
+            for (const char* other : {"NiAl", "Al2O3", "punch", "die"})
+                c.interactions.push_back(rig::restitution("Al2O3", other, 0.3, 0.2));
+            for (std::size_t k = 0; k < c.particles.records.size(); k += 3) c.particles.records[k].material = "Al2O3";
+        }
+        for (const int threads : {1, 2}) {
+            omp_set_num_threads(threads);
+            const Run vec = run(c, true), ref = run(c, false);
+            ASSERT_GT(ref.state.builds, 1u);
+            ASSERT_GT(ref.force.size(), 50u);
+            std::printf("    %s, %d thread(s): %zu touching pairs, %llu builds\n", name, threads, ref.force.size(),
+                        static_cast<unsigned long long>(ref.state.builds));
+            EXPECT_EQ(vec.state.builds, ref.state.builds);
+            ASSERT_EQ(vec.touching, ref.touching);
+            int differing = 0;
+            for (std::size_t k = 0; k < ref.state.id.size(); ++k)
+                if (!(bit_equal(vec.state.x[k], ref.state.x[k]) && bit_equal(vec.state.v[k], ref.state.v[k]) &&
+                      bit_equal(vec.state.w[k], ref.state.w[k]) && bit_equal(vec.state.f[k], ref.state.f[k]) &&
+                      bit_equal(vec.state.t[k], ref.state.t[k])))
+                    ++differing;
+            EXPECT_EQ(differing, 0) << name << ": particles";
+            differing = 0;
+            for (std::size_t k = 0; k < ref.force.size(); ++k)
+                if (!(bit_equal(vec.force[k], ref.force[k]) && bit_equal(vec.tangential[k], ref.tangential[k]) &&
+                      std::bit_cast<std::uint64_t>(vec.elastic[k]) == std::bit_cast<std::uint64_t>(ref.elastic[k])))
+                    ++differing;
+            EXPECT_EQ(differing, 0) << name << ": pair contacts";
         }
     }
     omp_set_num_threads(saved);

@@ -12,6 +12,7 @@
 
 #include "sinterdem/contact/frictional_batch.hpp"
 #include "sinterdem/contact/hertz_mindlin.hpp"
+#include "sinterdem/engine/frictional_sweep.hpp"
 
 namespace {
 
@@ -142,6 +143,107 @@ TEST(FrictionalBatch, BaselineBuildEqualsTheScalarLawsToTheBit) { check(sdem::de
 TEST(FrictionalBatch, Avx2BuildEqualsTheScalarLawsToTheBit) {
     if (!sdem::detail::has_avx2()) GTEST_SKIP() << "no AVX2 on this processor";
     check(sdem::detail::frictional_batch_avx2);
+}
+
+// The vector sweep (engine/frictional_sweep.hpp) over a run of pairs whose count is not a multiple
+// of the batch, against the scalar path applied pair by pair in pair order: a contact test on
+// (x_j + shift) - x_i, the history of pairs that did not touch at the last step taken as zero
+// (their slots hold a stale value), one set of pair parameters per pair of materials, the late
+// pairs' j torques kept apart; slots of pairs that do not touch stay as they were.
+TEST(FrictionalSweep, EqualsTheScalarPathPairByPair) {
+    if (!sdem::frictional_sweep_available()) GTEST_SKIP() << "this build has no vector sweep (no AVX-512)";
+    const double dt = 1e-9;
+    std::mt19937_64 rng(20261214);
+    std::uniform_real_distribution<double> unit(0.0, 1.0), sym(-1.0, 1.0);
+    auto vec = [&](double s) { return Vec3{s * sym(rng), s * sym(rng), s * sym(rng)}; };
+    const std::size_t m = 2 * sdem::FrictionalBatch::kSize * 3 + 13, owners = m / 3 + 1, n = owners + m;
+    const std::uint32_t late_from = static_cast<std::uint32_t>(owners + m - m / 5);
+    const sdem::PairParameters params[4] = {
+        {1.0e11, 4.0e10, 0.3, 0.2}, {1.5e11, 5.0e10, 0.5, 0.1}, {1.5e11, 5.0e10, 0.5, 0.1}, {2.0e11, 7.0e10, 0.0, 0.0}};
+    const Vec3 shift[3] = {{}, {4e-4, 0.0, 0.0}, {0.0, -4e-4, 0.0}};
+    std::vector<Vec3> x(n), v(n), w(n);
+    std::vector<double> radius(n), inv_mass(n);
+    std::vector<std::int32_t> material(n);
+    for (std::size_t i = 0; i < n; ++i) {
+        radius[i] = 5e-6 * (1.0 + unit(rng));
+        inv_mass[i] = 1.0 / (5910.0 * 4.18879 * radius[i] * radius[i] * radius[i]);
+        material[i] = static_cast<std::int32_t>(rng() % 2);
+        x[i] = vec(1e-4);
+        v[i] = vec(std::pow(10.0, -3.0 + 4.0 * unit(rng)));
+        w[i] = vec(1.0 / radius[i]);
+    }
+    std::vector<std::uint32_t> owner(m), partner(m);
+    std::vector<std::uint8_t> image(m), touching(m);
+    std::vector<Vec3> tangential(m), force(m), torque_late(m);
+    std::vector<double> elastic(m);
+    for (std::size_t k = 0; k < m; ++k) {
+        const auto i = static_cast<std::uint32_t>(k / 3), j = static_cast<std::uint32_t>(owners + k);
+        owner[k] = i;
+        partner[k] = j;
+        image[k] = static_cast<std::uint8_t>(k % 5 == 0 ? 1 + k % 2 : 0);
+        // Overlapping (most), just apart or far apart (a candidate of the skin).
+        const double gap = k % 4 == 3 ? (k % 8 == 3 ? 1e-8 : 1e-6) : -(radius[i] + radius[j]) * 1e-3 * unit(rng);
+        Vec3 dir = vec(1.0);
+        dir = (1.0 / sdem::norm(dir)) * dir;
+        x[j] = x[i] + (radius[i] + radius[j] + gap) * dir - shift[image[k]];
+        touching[k] = static_cast<std::uint8_t>(rng() % 3 != 0);
+        tangential[k] = vec(1e-9);  // a stale value where touching[k] is 0
+        force[k] = vec(1.0);
+        elastic[k] = unit(rng);
+    }
+    std::vector<sdem::ForceRow> sums(n);
+    for (auto& r : sums)
+        for (int c : {0, 1, 2, 4, 5, 6}) r.v[c] = sym(rng);
+
+    // Expected: the scalar path, pair by pair.
+    std::vector<std::uint8_t> touching_ref = touching;
+    std::vector<Vec3> tangential_ref = tangential, force_ref = force, torque_late_ref = torque_late;
+    std::vector<double> elastic_ref = elastic;
+    std::vector<sdem::ForceRow> sums_ref = sums;
+    int touches = 0, fresh = 0, late = 0;
+    for (std::size_t k = 0; k < m; ++k) {
+        const std::uint32_t i = owner[k], j = partner[k];
+        const Vec3 d = x[j] + shift[image[k]] - x[i];
+        const double rsum = radius[i] + radius[j];
+        const bool touch = !(sdem::norm2(d) >= rsum * rsum), had = touching[k] != 0;
+        touching_ref[k] = touch;
+        if (!touch) continue;
+        ++touches;
+        fresh += !had;
+        const Contact c{d, v[j] - v[i], w[i], w[j], had ? tangential[k] : Vec3{}, radius[i], radius[j], inv_mass[i],
+                        inv_mass[j], params[material[i] * 2 + material[j]]};
+        const Result r = scalar(c, dt);
+        tangential_ref[k] = r.h;
+        force_ref[k] = r.f;
+        elastic_ref[k] = r.fe;
+        sums_ref[i].add(r.f, r.ti);
+        if (j >= late_from) {
+            torque_late_ref[k] = r.tj;
+            ++late;
+        } else {
+            sums_ref[j].add_reaction(r.f, r.tj);
+        }
+    }
+    ASSERT_GT(touches, static_cast<int>(m / 2));
+    ASSERT_LT(touches, static_cast<int>(m));
+    ASSERT_GT(fresh, 10);
+    ASSERT_GT(late, 10);
+
+    const sdem::FrictionalSweep sweep{x.data(), v.data(), w.data(), radius.data(), inv_mass.data(), material.data(),
+                                      params, 2, false, owner.data(), partner.data(), image.data(), shift,
+                                      touching.data(), tangential.data(), force.data(), elastic.data(), sums.data(),
+                                      torque_late.data()};
+    sdem::FrictionalBatch batch;
+    sdem::sweep_frictional_pairs(sweep, batch, 0, static_cast<std::uint32_t>(m), late_from, dt);
+    for (std::size_t k = 0; k < m; ++k) {
+        ASSERT_EQ(touching[k], touching_ref[k]) << "pair " << k;
+        ASSERT_TRUE(same(tangential[k], tangential_ref[k])) << "pair " << k;
+        ASSERT_TRUE(same(force[k], force_ref[k])) << "pair " << k;
+        ASSERT_TRUE(same(elastic[k], elastic_ref[k])) << "pair " << k;
+        ASSERT_TRUE(same(torque_late[k], torque_late_ref[k])) << "pair " << k;
+    }
+    for (std::size_t i = 0; i < n; ++i)
+        for (int c = 0; c < 8; ++c) ASSERT_TRUE(same(sums[i].v[c], sums_ref[i].v[c])) << "particle " << i << ", " << c;
 }
 
 }  // namespace

@@ -15,6 +15,7 @@
 #include <fmt/format.h>
 
 #include "sinterdem/contact/frictional_batch.hpp"
+#include "sinterdem/engine/frictional_sweep.hpp"
 #include "sinterdem/contact/hertz_mindlin.hpp"
 #include "sinterdem/contact/restitution.hpp"
 #include "sinterdem/contact/sintering.hpp"
@@ -550,8 +551,8 @@ double Simulation::compute_forces(bool kick, double half_dt) {
     // vectorised law; necks and bonds are evaluated one by one in the same sweep.
     const std::uint32_t* layer = pairs_.layer_begin.data();
     const std::size_t layers = pairs_.layer_begin.empty() ? 0 : pairs_.layer_begin.size() - 1;
-    Vec3* f = p_.f.data();
-    Vec3* t = p_.t.data();
+    if (force_rows_.size() != n) force_rows_.resize(n);
+    ForceRow* sums = force_rows_.data();
     Vec3* torque_late = torque_late_.data();
     std::vector<std::atomic<std::uint32_t>> layer_done(layers);
     // The pair arrays the pass touches every step, as plain pointers: a byte store through
@@ -563,25 +564,31 @@ double Simulation::compute_forces(bool kick, double half_dt) {
     double* const pc_elastic = pc_.normal_elastic.data();
     const std::uint8_t* const active = sintering_active_.data();
     const bool uniform_params = uniform_pair_params_;
+    // Layers whose pairs are all frictional can take the vector sweep (frictional_sweep.hpp), when
+    // no pair of materials sinters at this temperature.
+    const bool vector_sweep = frictional_sweep_available() &&
+                       std::none_of(sintering_active_.begin(), sintering_active_.end(), [](std::uint8_t a) { return a != 0; });
+    FrictionalSweep frictional{x, v, w, rad, inv_m, mat, params, nm, uniform_params, owner, partner, image, shift,
+                               pc_.touching.data(), pc_.tangential.data(), pc_.force.data(), pc_.normal_elastic.data(),
+                               sums, torque_late};
     double z = 0.0;
     // Each thread has its own copies of the pointers (firstprivate): shared ones would be read
     // through the outlined region's argument block after every store.
 #pragma omp parallel if (n >= kParallelMin)                                                                  \
-    firstprivate(x, v, w, rad, inv_m, mat, begin, partner, owner, image, shift, params, nm, neck_law, layer, layers, f, t, \
-                     torque_late, pc_touching, pc_state, pc_tangential, pc_force, pc_elastic, active, uniform_params, dt)
+    firstprivate(x, v, w, rad, inv_m, mat, begin, partner, owner, image, shift, params, nm, neck_law, layer, layers, sums, \
+                     torque_late, pc_touching, pc_state, pc_tangential, pc_force, pc_elastic, active, uniform_params, dt, \
+                     vector_sweep, frictional)
     {
         // Adds a contact's force F on i (and -F on j) and its torques; a late pair keeps j's torque
         // for pass 2 (its force is the pair's).
         auto apply = [&](std::uint32_t k, std::uint32_t i, std::uint32_t j, bool late, const Vec3& fk, const Vec3& ti,
                          const Vec3& tj) {
-            f[i] += fk;
-            t[i] += ti;
+            sums[i].add(fk, ti);
             if (late) {
                 torque_late[k] = tj;
                 return;
             }
-            f[j] -= fk;
-            t[j] += tj;
+            sums[j].add_reaction(fk, tj);
         };
         FrictionalBatch batch;
         std::uint32_t batch_pair[FrictionalBatch::kSize], batch_owner[FrictionalBatch::kSize];
@@ -643,15 +650,22 @@ double Simulation::compute_forces(bool kick, double half_dt) {
             } else {
                 // An even layer is the first to write into itself and into the odd layer after it.
                 const std::uint32_t zero_end = layer[std::min(s + 2, layers)];
-                for (std::uint32_t i = layer[s]; i < zero_end; ++i) {
-                    f[i] = Vec3{};
-                    t[i] = Vec3{};
-                }
+                for (std::uint32_t i = layer[s]; i < zero_end; ++i) sums[i] = ForceRow{};
             }
             late_from = layer[std::min(s + 2, layers)];
+            const std::uint32_t k_begin = begin[layer[s]], k_end = begin[layer[s + 1]];
+            if (vector_sweep) {
+                std::uint8_t states = 0;
+                for (std::uint32_t k = k_begin; k < k_end; ++k) states |= pc_state[k];
+                if (states == kFrictional) {
+                    sweep_frictional_pairs(frictional, batch, k_begin, k_end, late_from, dt);
+                    layer_done[s].store(1, std::memory_order_release);
+                    continue;
+                }
+            }
             // One loop over the layer's pairs, the owner's data read for each (from L1): a loop per
             // particle over its three or four pairs ends unpredictably, which cost more.
-            for (std::uint32_t k = begin[layer[s]]; k < begin[layer[s + 1]]; ++k) {
+            for (std::uint32_t k = k_begin; k < k_end; ++k) {
                 const std::uint32_t i = owner[k];
                 const Vec3 xi = x[i], vi = v[i], wi = w[i];
                 const double ri = rad[i], inv_mi = inv_m[i];
@@ -799,7 +813,7 @@ double Simulation::compute_forces(bool kick, double half_dt) {
         const std::size_t p1 = layers > 0 ? layer[b1] : n;
         double zt = 0.0;
         for (std::size_t i = p0; i < p1; ++i) {
-            Vec3 fi = f[i], ti = t[i];
+            Vec3 fi = sums[i].force(), ti = sums[i].torque();
             for (std::uint32_t s = lb[i]; s < lb[i + 1]; ++s) {
                 const std::uint32_t k = lp[s];
                 // A pair that let go keeps its last force in its slot until the next build.
@@ -838,8 +852,8 @@ double Simulation::compute_forces(bool kick, double half_dt) {
                 wc_.touching[c] = 1;
             }
             if (gravity) fi += p_.mass[i] * g;
-            f[i] = fi;
-            t[i] = ti;
+            p_.f[i] = fi;
+            p_.t[i] = ti;
             if (!kick) continue;
             const Vec3 vi = p_.v[i] + (half_dt * p_.inv_mass[i]) * damped(fi, p_.v[i], alpha);
             const Vec3 wi = p_.w[i] + (half_dt * p_.inv_inertia[i]) * damped(ti, p_.w[i], alpha);

@@ -25,6 +25,7 @@
 #include "sinterdem/contact/pair_parameters.hpp"
 #include "sinterdem/contact/sintering.hpp"
 #include "sinterdem/core/box.hpp"
+#include "sinterdem/engine/frictional_sweep.hpp"
 #include "sinterdem/engine/walls.hpp"
 #include "sinterdem/io/case.hpp"
 #include "sinterdem/neighbor/cell_grid.hpp"
@@ -248,6 +249,7 @@ private:
     // Largest radius growth since the last build [m]; < 0: to be measured (after a restore).
     double growth_since_build_ = -1.0;
     std::vector<Vec3> torque_late_;  // torque on j of the late pairs (PairList::late), by pair
+    std::vector<ForceRow> force_rows_;  // per particle: the force pass's sums (frictional_sweep.hpp)
     WallContacts wc_;
     double skin_ = 0.0, max_radius0_ = 0.0, mass_scaling_ = 1.0, mass_scaling_min_ = 1.0;
     double auto_target_step_ = 0.0;  // [s], the step "auto" mass scaling aims at

@@ -1,0 +1,81 @@
+// The force pass over a run of pairs that are all frictional (no neck, no bond, no sintering pair
+// active), for processors with AVX-512: the batched law's inputs are built eight pairs at a time
+// from the particle arrays with vector loads and transposes, instead of being copied value by
+// value into the batch, and its outputs go back to the pair arrays with masked vector stores.
+//
+// Every pair of the run goes into the batch, touching or not (the law's lanes are independent, so
+// the lanes of pairs that do not touch are computed and thrown away); only the touching ones are
+// stored and added to their particles, in pair order. Each number is computed by the same
+// operations in the same order as in Simulation::compute_forces' value-by-value path (the geometry
+// there, the law in frictional_batch_kernel.inc), so the results are equal to the bit, whichever
+// path a build takes (test_stress_and_determinism: ForcePass.VectorSweepEqualsThePairByPairPath;
+// tools/isa_check.sh compares a portable build with a native one).
+#pragma once
+
+#include <cstdint>
+
+#include "sinterdem/contact/frictional_batch.hpp"
+#include "sinterdem/contact/pair_parameters.hpp"
+#include "sinterdem/core/vec3.hpp"
+
+namespace sdem {
+
+// A particle's force and torque sums while the force pass adds its contacts up, in one cache
+// line: F_x, F_y, F_z, 0, T_x, T_y, T_z, 0 (pass 2 moves them into Particles::f and t). One
+// vector load, add and store per contact and particle, where three-vectors took eighteen.
+struct alignas(64) ForceRow {
+    double v[8] = {};
+    Vec3 force() const { return {v[0], v[1], v[2]}; }
+    Vec3 torque() const { return {v[4], v[5], v[6]}; }
+    // += f, += t (a contact's force on its i); add_reaction: -= f, += t (on its j).
+    void add(const Vec3& f, const Vec3& t) {
+        v[0] += f.x, v[1] += f.y, v[2] += f.z, v[4] += t.x, v[5] += t.y, v[6] += t.z;
+    }
+    void add_reaction(const Vec3& f, const Vec3& t) {
+        v[0] -= f.x, v[1] -= f.y, v[2] -= f.z, v[4] += t.x, v[5] += t.y, v[6] += t.z;
+    }
+};
+
+struct FrictionalSweep {
+    // Particles (read): position, velocity and angular velocity at the contact time, radius,
+    // 1/mass, material.
+    const Vec3* x = nullptr;
+    const Vec3* v = nullptr;
+    const Vec3* w = nullptr;
+    const double* radius = nullptr;
+    const double* inv_mass = nullptr;
+    const std::int32_t* material = nullptr;
+    // Pair parameters per (material i, material j), nm x nm; when `uniform`, every entry is the
+    // same and the batch's parameter lanes are already filled.
+    const PairParameters* params = nullptr;
+    int nm = 0;
+    bool uniform = false;
+    // Pair list (read): owner i and partner j of pair k, the periodic image of j.
+    const std::uint32_t* owner = nullptr;
+    const std::uint32_t* partner = nullptr;
+    const std::uint8_t* image = nullptr;
+    const Vec3* shift = nullptr;
+    // Pair contacts (read and written).
+    std::uint8_t* touching = nullptr;
+    Vec3* tangential = nullptr;
+    Vec3* force = nullptr;
+    double* normal_elastic = nullptr;
+    // Particle sums (added to) and the j-torques kept for pass 2 of late pairs.
+    ForceRow* sums = nullptr;
+    Vec3* torque_late = nullptr;
+};
+
+// Whether this build has the vector sweep (it needs AVX-512 F, VL, BW, DQ and BMI2 at build time)
+// and it is not switched off.
+bool frictional_sweep_available();
+
+namespace detail {
+// Switches the vector sweep off and on, so that the tests can compare it with the pair-by-pair path.
+void enable_frictional_sweep(bool on);
+}  // namespace detail
+
+// Pairs [k_begin, k_end), every one frictional: contact test, law, stores, and the sums (a pair whose partner is >= late_from keeps j's force and torque for pass 2).
+void sweep_frictional_pairs(const FrictionalSweep& s, FrictionalBatch& batch, std::uint32_t k_begin,
+                            std::uint32_t k_end, std::uint32_t late_from, double dt);
+
+}  // namespace sdem
