@@ -555,6 +555,11 @@ double Simulation::compute_forces(bool kick, double half_dt) {
     ForceRow* sums = force_rows_.data();
     Vec3* torque_late = torque_late_.data();
     std::vector<std::atomic<std::uint32_t>> layer_done(layers);
+    // Which layers a thread has taken, for pass 1 and for pass 2 (see the sweep order below).
+    std::vector<std::atomic<std::uint8_t>> layer_taken(layers), layer_taken_pass2(layers);
+    const auto take = [](std::atomic<std::uint8_t>& flag) {
+        return flag.load(std::memory_order_relaxed) == 0 && flag.exchange(1, std::memory_order_acq_rel) == 0;
+    };
     // The pair arrays the pass touches every step, as plain pointers: a byte store through
     // pc_.touching could otherwise alias every vector's own pointers and force their reload.
     std::uint8_t* const pc_touching = pc_.touching.data();
@@ -633,14 +638,30 @@ double Simulation::compute_forces(bool kick, double half_dt) {
             while (q < layers && begin[layer[q]] < target) ++q;
             return q;
         };
-        const std::size_t b0 = block_edge(me), b1 = std::max(b0, block_edge(me + 1));
+        // After its own layers of a parity, a thread takes those of that parity left in the other
+        // blocks, each block from its far end (its own thread works from the near end): a thread
+        // that runs slower (its processor shared with other work) leaves layers to the others.
+        // Which thread sweeps a layer changes no sum: every layer is swept in pair order, and an
+        // odd layer only after the even layers on either side.
         std::vector<std::size_t> sweep;
-        for (std::size_t q = b0; q < b1; ++q)
-            if (q % 2 == 0) sweep.push_back(q);
-        for (const bool edge : {false, true})
-            for (std::size_t q = b0; q < b1; ++q)
-                if (q % 2 == 1 && (q == b0 || q + 1 == b1) == edge) sweep.push_back(q);
+        for (const std::size_t parity : {0, 1})
+            for (std::size_t d = 0; d < threads; ++d) {
+                const std::size_t part = (me + d) % threads;
+                const std::size_t c0 = block_edge(part), c1 = std::max(c0, block_edge(part + 1));
+                if (part != me) {
+                    for (std::size_t q = c1; q-- > c0;)
+                        if (q % 2 == parity) sweep.push_back(q);
+                } else if (parity == 0) {
+                    for (std::size_t q = c0; q < c1; ++q)
+                        if (q % 2 == 0) sweep.push_back(q);
+                } else {
+                    for (const bool edge : {false, true})
+                        for (std::size_t q = c0; q < c1; ++q)
+                            if (q % 2 == 1 && (q == c0 || q + 1 == c1) == edge) sweep.push_back(q);
+                }
+            }
         for (const std::size_t s : sweep) {
+            if (!take(layer_taken[s])) continue;
             if (s % 2 == 1) {
                 // Wait for the even layers that write into this one and that this one writes into.
                 for (const std::size_t e : {s - 1, s + 1})
@@ -808,10 +829,23 @@ double Simulation::compute_forces(bool kick, double half_dt) {
         const Vec3 g = gravity_;
         const bool gravity = g.x != 0.0 || g.y != 0.0 || g.z != 0.0;
         const double alpha = case_.simulation.local_damping;
-        // Each thread takes the particles of its own block of layers, which it has just swept.
-        const std::size_t p0 = layers > 0 ? layer[b0] : (me == 0 ? 0 : n);
-        const std::size_t p1 = layers > 0 ? layer[b1] : n;
+        // Each thread takes the particles of its own block of layers, which it has just swept (in
+        // its cache), then layers left in the other blocks, from their far ends.
+        std::vector<std::size_t> chunks;  // layers; with no layers, chunk 0 is every particle
+        if (layers == 0 && me == 0) chunks.push_back(0);
+        for (std::size_t d = 0; d < threads && layers > 0; ++d) {
+            const std::size_t part = (me + d) % threads;
+            const std::size_t c0 = block_edge(part), c1 = std::max(c0, block_edge(part + 1));
+            if (part == me) {
+                for (std::size_t q = c0; q < c1; ++q) chunks.push_back(q);
+            } else {
+                for (std::size_t q = c1; q-- > c0;) chunks.push_back(q);
+            }
+        }
         double zt = 0.0;
+        for (const std::size_t q : chunks) {
+        if (layers > 0 && !take(layer_taken_pass2[q])) continue;
+        const std::size_t p0 = layers > 0 ? layer[q] : 0, p1 = layers > 0 ? layer[q + 1] : n;
         for (std::size_t i = p0; i < p1; ++i) {
             Vec3 fi = sums[i].force(), ti = sums[i].torque();
             for (std::uint32_t s = lb[i]; s < lb[i + 1]; ++s) {
@@ -860,6 +894,7 @@ double Simulation::compute_forces(bool kick, double half_dt) {
             p_.v[i] = vi;
             p_.w[i] = wi;
             zt += (((vi.x + vi.y) + (vi.z + wi.x)) + (wi.y + wi.z)) * 0.0;
+        }
         }
         // Exactly 0 unless a velocity is not finite, whatever the order of the threads' sums.
 #pragma omp atomic
