@@ -160,7 +160,7 @@ TEST(FrictionalSweep, EqualsTheScalarPathPairByPair) {
     const std::uint32_t late_from = static_cast<std::uint32_t>(owners + m - m / 5);
     const sdem::PairParameters params[4] = {
         {1.0e11, 4.0e10, 0.3, 0.2}, {1.5e11, 5.0e10, 0.5, 0.1}, {1.5e11, 5.0e10, 0.5, 0.1}, {2.0e11, 7.0e10, 0.0, 0.0}};
-    const Vec3 shift[3] = {{}, {4e-4, 0.0, 0.0}, {0.0, -4e-4, 0.0}};
+    Vec3 shift[sdem::kPeriodicImages] = {{}, {4e-4, 0.0, 0.0}, {0.0, -4e-4, 0.0}};
     std::vector<Vec3> x(n), v(n), w(n);
     std::vector<double> radius(n), inv_mass(n);
     std::vector<std::int32_t> material(n);
@@ -229,8 +229,9 @@ TEST(FrictionalSweep, EqualsTheScalarPathPairByPair) {
     ASSERT_GT(fresh, 10);
     ASSERT_GT(late, 10);
 
-    const sdem::FrictionalSweep sweep{x.data(), v.data(), w.data(), radius.data(), inv_mass.data(), material.data(),
-                                      params, 2, false, owner.data(), partner.data(), image.data(), shift,
+    std::vector<sdem::KinematicRow> kin(n);
+    for (std::size_t i = 0; i < n; ++i) kin[i] = sdem::kinematic_row(x[i], radius[i], v[i], inv_mass[i], w[i]);
+    const sdem::FrictionalSweep sweep{kin.data(), material.data(), params, 2, false, owner.data(), partner.data(), image.data(), shift,
                                       touching.data(), tangential.data(), force.data(), elastic.data(), sums.data(),
                                       torque_late.data()};
     sdem::FrictionalBatch batch;

@@ -94,9 +94,6 @@ inline void interleave3(__m512d x, __m512d y, __m512d z, __m512d& p, __m512d& q,
 inline std::uint32_t triple(std::uint32_t m) { return _pdep_u32(m, 0x249249u) * 7u; }
 
 inline __m256d load3(const Vec3& a) { return _mm256_maskz_loadu_pd(0x7, &a.x); }
-inline __m256d with_last(__m256d row, const double& last) {
-    return _mm256_mask_broadcastsd_pd(row, 0x8, _mm_load_sd(&last));
-}
 
 }  // namespace
 
@@ -104,6 +101,9 @@ void sweep_frictional_pairs(const FrictionalSweep& s, FrictionalBatch& b, std::u
                             std::uint32_t k_end, std::uint32_t late_from, double dt) {
     constexpr int kLanes = 8, kGroups = FrictionalBatch::kSize / kLanes;
     static_assert(FrictionalBatch::kSize % kLanes == 0);
+    // The periodic shifts as rows of four, for aligned loads.
+    alignas(32) double shift[kPeriodicImages][4];
+    for (int m = 0; m < kPeriodicImages; ++m) _mm256_store_pd(shift[m], load3(s.shift[m]));
     for (std::uint32_t k0 = k_begin; k0 < k_end; k0 += FrictionalBatch::kSize) {
         const int nb = static_cast<int>(std::min<std::uint32_t>(FrictionalBatch::kSize, k_end - k0));
         std::uint32_t touch = 0;
@@ -114,13 +114,17 @@ void sweep_frictional_pairs(const FrictionalSweep& s, FrictionalBatch& b, std::u
             __m256d row_d[kLanes], row_v[kLanes], row_wi[kLanes], row_wj[kLanes];
             for (int p = 0; p < kLanes; ++p) {
                 const std::uint32_t k = kg + (p < nv ? p : nv - 1);  // spare lanes repeat a pair
-                const std::uint32_t i = s.owner[k], j = s.partner[k];
-                // d = (x_j + shift) - x_i, dv = v_j - v_i, as Simulation::compute_forces has them.
-                const __m256d d = _mm256_sub_pd(_mm256_add_pd(load3(s.x[j]), load3(s.shift[s.image[k]])), load3(s.x[i]));
-                row_d[p] = with_last(d, s.radius[i]);
-                row_v[p] = with_last(_mm256_sub_pd(load3(s.v[j]), load3(s.v[i])), s.radius[j]);
-                row_wi[p] = with_last(load3(s.w[i]), s.inv_mass[i]);
-                row_wj[p] = with_last(load3(s.w[j]), s.inv_mass[j]);
+                const KinematicRow& a = s.kin[s.owner[k]];
+                const KinematicRow& c = s.kin[s.partner[k]];
+                const __m256d xi = _mm256_load_pd(a.x), vi = _mm256_load_pd(a.v);
+                const __m256d xj = _mm256_load_pd(c.x), vj = _mm256_load_pd(c.v);
+                // d = (x_j + shift) - x_i, dv = v_j - v_i, as Simulation::compute_forces has them;
+                // the fourth lanes then take r_i, r_j, 1/m_i and 1/m_j.
+                const __m256d d = _mm256_sub_pd(_mm256_add_pd(xj, _mm256_load_pd(shift[s.image[k]])), xi);
+                row_d[p] = _mm256_blend_pd(d, xi, 0x8);
+                row_v[p] = _mm256_blend_pd(_mm256_sub_pd(vj, vi), xj, 0x8);
+                row_wi[p] = _mm256_blend_pd(_mm256_load_pd(a.w), vi, 0x8);
+                row_wj[p] = _mm256_blend_pd(_mm256_load_pd(c.w), vj, 0x8);
             }
             __m512d dx, dy, dz, ri, dvx, dvy, dvz, rj, wix, wiy, wiz, inv_mi, wjx, wjy, wjz, inv_mj;
             transpose_8x4(row_d, dx, dy, dz, ri);

@@ -36,14 +36,24 @@ struct alignas(64) ForceRow {
     }
 };
 
+// What a contact reads of a particle, packed into three 32-byte rows (a cache line and a half, where
+// the separate arrays take five lines): position and radius, velocity and 1/mass, angular
+// velocity (the velocities those at the contact time, Particles::v_contact and w_contact).
+struct alignas(32) KinematicRow {
+    double x[4];  // x, y, z, radius
+    double v[4];  // v_x, v_y, v_z, 1/mass
+    double w[4];  // w_x, w_y, w_z, 0
+};
+
+inline KinematicRow kinematic_row(const Vec3& x, double radius, const Vec3& v, double inv_mass, const Vec3& w) {
+    return {{x.x, x.y, x.z, radius}, {v.x, v.y, v.z, inv_mass}, {w.x, w.y, w.z, 0.0}};
+}
+
+inline constexpr int kPeriodicImages = 27;  // the shift table's length (PeriodicBox::shifts)
+
 struct FrictionalSweep {
-    // Particles (read): position, velocity and angular velocity at the contact time, radius,
-    // 1/mass, material.
-    const Vec3* x = nullptr;
-    const Vec3* v = nullptr;
-    const Vec3* w = nullptr;
-    const double* radius = nullptr;
-    const double* inv_mass = nullptr;
+    // Particles (read): their kinematic rows, filled before the sweep, and materials.
+    const KinematicRow* kin = nullptr;
     const std::int32_t* material = nullptr;
     // Pair parameters per (material i, material j), nm x nm; when `uniform`, every entry is the
     // same and the batch's parameter lanes are already filled.

@@ -573,7 +573,9 @@ double Simulation::compute_forces(bool kick, double half_dt) {
     // no pair of materials sinters at this temperature.
     const bool vector_sweep = frictional_sweep_available() &&
                        std::none_of(sintering_active_.begin(), sintering_active_.end(), [](std::uint8_t a) { return a != 0; });
-    FrictionalSweep frictional{x, v, w, rad, inv_m, mat, params, nm, uniform_params, owner, partner, image, shift,
+    if (vector_sweep && kin_.size() != n) kin_.resize(n);
+    KinematicRow* const kin = kin_.data();
+    FrictionalSweep frictional{kin, mat, params, nm, uniform_params, owner, partner, image, shift,
                                pc_.touching.data(), pc_.tangential.data(), pc_.force.data(), pc_.normal_elastic.data(),
                                sums, torque_late};
     double z = 0.0;
@@ -582,7 +584,7 @@ double Simulation::compute_forces(bool kick, double half_dt) {
 #pragma omp parallel if (n >= kParallelMin)                                                                  \
     firstprivate(x, v, w, rad, inv_m, mat, begin, partner, owner, image, shift, params, nm, neck_law, layer, layers, sums, \
                      torque_late, pc_touching, pc_state, pc_tangential, pc_force, pc_elastic, active, uniform_params, dt, \
-                     vector_sweep, frictional)
+                     vector_sweep, frictional, kin)
     {
         // Adds a contact's force F on i (and -F on j) and its torques; a late pair keeps j's torque
         // for pass 2 (its force is the pair's).
@@ -630,6 +632,10 @@ double Simulation::compute_forces(bool kick, double half_dt) {
         // The blocks hold equal numbers of pairs, not of particles: the first layer also owns the
         // pairs across the periodic z boundary, the last none beyond itself, which left the
         // first block about a tenth more work.
+        if (vector_sweep) {
+#pragma omp for schedule(static)
+            for (std::size_t i = 0; i < n; ++i) kin[i] = kinematic_row(x[i], rad[i], v[i], inv_m[i], w[i]);
+        }
         const std::uint64_t pair_total = begin[n];
         const auto block_edge = [&](std::size_t part) {  // the first layer of the part-th block
             if (part >= threads) return layers;
