@@ -499,6 +499,7 @@ void Simulation::rebuild() {
     p_.radius_at_build = p_.radius;
     growth_since_build_ = 0.0;
     index_stale_ = true;
+    kin_fresh_ = false;
     ++builds_;
 }
 
@@ -575,6 +576,10 @@ double Simulation::compute_forces(bool kick, double half_dt) {
                        std::none_of(sintering_active_.begin(), sintering_active_.end(), [](std::uint8_t a) { return a != 0; });
     if (vector_sweep && kin_.size() != n) kin_.resize(n);
     KinematicRow* const kin = kin_.data();
+    // The rows are fresh when advance() has just written them and nothing has moved the particles
+    // or changed their radii since; they serve one pass.
+    const bool refresh_kin = vector_sweep && !kin_fresh_;
+    kin_fresh_ = false;
     FrictionalSweep frictional{kin, mat, params, nm, uniform_params, owner, partner, image, shift,
                                pc_.touching.data(), pc_.tangential.data(), pc_.force.data(), pc_.normal_elastic.data(),
                                sums, torque_late};
@@ -584,7 +589,7 @@ double Simulation::compute_forces(bool kick, double half_dt) {
 #pragma omp parallel if (n >= kParallelMin)                                                                  \
     firstprivate(x, v, w, rad, inv_m, mat, begin, partner, owner, image, shift, params, nm, neck_law, layer, layers, sums, \
                      torque_late, pc_touching, pc_state, pc_tangential, pc_force, pc_elastic, active, uniform_params, dt, \
-                     vector_sweep, frictional, kin)
+                     vector_sweep, frictional, kin, refresh_kin)
     {
         // Adds a contact's force F on i (and -F on j) and its torques; a late pair keeps j's torque
         // for pass 2 (its force is the pair's).
@@ -632,7 +637,7 @@ double Simulation::compute_forces(bool kick, double half_dt) {
         // The blocks hold equal numbers of pairs, not of particles: the first layer also owns the
         // pairs across the periodic z boundary, the last none beyond itself, which left the
         // first block about a tenth more work.
-        if (vector_sweep) {
+        if (refresh_kin) {
 #pragma omp for schedule(static)
             for (std::size_t i = 0; i < n; ++i) kin[i] = kinematic_row(x[i], rad[i], v[i], inv_m[i], w[i]);
         }
@@ -960,18 +965,28 @@ void Simulation::advance(double dt) {
     // temperature, so their growth since the build is measured again only after a change.
     const bool measure_growth = growth_since_build_ < 0.0;
     double max_d2 = 0.0, max_dr = measure_growth ? 0.0 : growth_since_build_;
+    // The vector sweep's rows of the particles are written here too, while their values are at
+    // hand; a rebuild (which reorders the particles) or new radii before the forces make the
+    // force pass write them again.
+    const bool pack = frictional_sweep_available();
+    if (pack && kin_.size() != n) kin_.resize(n);
+    KinematicRow* const kin = kin_.data();
 #pragma omp parallel for schedule(static) reduction(max : max_d2, max_dr) if (n >= kParallelMin)
     for (std::size_t i = 0; i < n; ++i) {
         const Vec3 dv = (h * p_.inv_mass[i]) * damped(p_.f[i], p_.v[i], alpha);
         const Vec3 dw = (h * p_.inv_inertia[i]) * damped(p_.t[i], p_.w[i], alpha);
-        p_.v[i] += dv;
-        p_.w[i] += dw;
-        p_.x[i] += dt * p_.v[i];
-        p_.v_contact[i] = p_.v[i] + dv;
-        p_.w_contact[i] = p_.w[i] + dw;
-        max_d2 = std::max(max_d2, norm2(p_.x[i] - p_.x_at_build[i]));
+        const Vec3 vi = p_.v[i] + dv, wi = p_.w[i] + dw;
+        const Vec3 xi = p_.x[i] + dt * vi;
+        p_.v[i] = vi;
+        p_.w[i] = wi;
+        p_.x[i] = xi;
+        p_.v_contact[i] = vi + dv;
+        p_.w_contact[i] = wi + dw;
+        if (pack) kin[i] = kinematic_row(xi, p_.radius[i], vi + dv, p_.inv_mass[i], wi + dw);
+        max_d2 = std::max(max_d2, norm2(xi - p_.x_at_build[i]));
         if (measure_growth) max_dr = std::max(max_dr, p_.radius[i] - p_.radius_at_build[i]);
     }
+    kin_fresh_ = pack;
     growth_since_build_ = max_dr;
     for (auto& w : walls_) {
         w.point += dt * w.velocity;
@@ -979,7 +994,10 @@ void Simulation::advance(double dt) {
     }
     time_ += dt;
     // New radii (a temperature step) are measured again.
-    if (update_temperature()) growth_since_build_ = max_dr = max_radius_growth();
+    if (update_temperature()) {
+        growth_since_build_ = max_dr = max_radius_growth();
+        kin_fresh_ = false;
+    }
     // The usual test (a particle moved or grew by half the skin) only prompts the exact one, which
     // looks at the pairs of the fast particles (pair_list_may_miss_contact).
     if (std::sqrt(max_d2) + max_dr > 0.5 * skin_ &&

@@ -251,6 +251,7 @@ private:
     std::vector<Vec3> torque_late_;  // torque on j of the late pairs (PairList::late), by pair
     std::vector<ForceRow> force_rows_;  // per particle: the force pass's sums (frictional_sweep.hpp)
     std::vector<KinematicRow> kin_;     // per particle: what the vector sweep reads of it
+    bool kin_fresh_ = false;            // kin_ holds the particles as they are now (advance)
     WallContacts wc_;
     double skin_ = 0.0, max_radius0_ = 0.0, mass_scaling_ = 1.0, mass_scaling_min_ = 1.0;
     double auto_target_step_ = 0.0;  // [s], the step "auto" mass scaling aims at
