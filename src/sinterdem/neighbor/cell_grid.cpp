@@ -8,6 +8,16 @@
 
 #include <omp.h>
 
+#if defined(__AVX512F__) && defined(__AVX512VL__)
+#define SDEM_LIST_AVX512 1
+// GCC 12's AVX-512 intrinsics start some results from an undefined value, which
+// -Wmaybe-uninitialized reports once inlined; the value is never read.
+#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
+#include <immintrin.h>
+#else
+#define SDEM_LIST_AVX512 0
+#endif
+
 namespace sdem {
 
 std::array<int, 3> CellGrid::coords(const Vec3& x) const {
@@ -153,8 +163,21 @@ void build_pair_list(const CellGrid& grid, const PeriodicBox& box, std::span<con
     std::vector<std::vector<std::uint32_t>> partners;
     std::vector<std::vector<std::uint8_t>> images;
     std::vector<std::size_t> offset;
+#if SDEM_LIST_AVX512
+    // Positions and radii as one array each, so that eight candidates of a row are four loads.
+    std::vector<double> px(n), py(n), pz(n), pr(n);
+#endif
 #pragma omp parallel if (n >= kParallelMin)
     {
+#if SDEM_LIST_AVX512
+#pragma omp for schedule(static)
+        for (std::size_t i = 0; i < n; ++i) {
+            px[i] = x[i].x;
+            py[i] = x[i].y;
+            pz[i] = x[i].z;
+            pr[i] = radius[i];
+        }
+#endif
 #pragma omp single
         {
             const auto t = static_cast<std::size_t>(omp_get_num_threads());
@@ -190,8 +213,9 @@ void build_pair_list(const CellGrid& grid, const PeriodicBox& box, std::span<con
             // is kept or not (no unpredictable branch: about one in twelve is).
             std::size_t room = 0;
             for (int e = 0; e < m; ++e) room += grid.cell_start[rows[e].last + 1] - grid.cell_start[rows[e].first];
-            if (used + room * (b - a) > pj.size()) {
-                pj.resize(2 * (used + room * (b - a)));
+            // (+ 8: the vector test stores eight candidates at a time.)
+            if (used + room * (b - a) + 8 > pj.size()) {
+                pj.resize(2 * (used + room * (b - a)) + 8);
                 pi.resize(pj.size());
             }
             for (std::uint32_t i = a; i < b; ++i) {
@@ -202,7 +226,30 @@ void build_pair_list(const CellGrid& grid, const PeriodicBox& box, std::span<con
                     const Vec3 s = shifts[rows[e].image];
                     const std::uint8_t image = rows[e].image;
                     const std::uint32_t end = grid.cell_start[rows[e].last + 1];
-                    for (std::uint32_t j = std::max(grid.cell_start[rows[e].first], i + 1); j < end; ++j) {
+                    std::uint32_t j0 = std::max(grid.cell_start[rows[e].first], i + 1);
+#if SDEM_LIST_AVX512
+                    // Eight candidates at a time, the same operations as the loop below; the kept
+                    // ones stored in order by a compress.
+                    const __m512d sx = _mm512_set1_pd(s.x), sy = _mm512_set1_pd(s.y), sz = _mm512_set1_pd(s.z);
+                    const __m512d qx = _mm512_set1_pd(xi.x), qy = _mm512_set1_pd(xi.y), qz = _mm512_set1_pd(xi.z);
+                    const __m512d qr = _mm512_set1_pd(ri), sk = _mm512_set1_pd(skin);
+                    const __m256i lane = _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7);
+                    for (; j0 < end; j0 += 8) {
+                        const auto live = static_cast<__mmask8>(end - j0 >= 8 ? 0xFFu : (1u << (end - j0)) - 1u);
+                        const __m512d dx = _mm512_sub_pd(_mm512_add_pd(_mm512_maskz_loadu_pd(live, px.data() + j0), sx), qx);
+                        const __m512d dy = _mm512_sub_pd(_mm512_add_pd(_mm512_maskz_loadu_pd(live, py.data() + j0), sy), qy);
+                        const __m512d dz = _mm512_sub_pd(_mm512_add_pd(_mm512_maskz_loadu_pd(live, pz.data() + j0), sz), qz);
+                        const __m512d cut = _mm512_add_pd(_mm512_add_pd(qr, _mm512_maskz_loadu_pd(live, pr.data() + j0)), sk);
+                        const __m512d d2 = _mm512_add_pd(_mm512_add_pd(_mm512_mul_pd(dx, dx), _mm512_mul_pd(dy, dy)),
+                                                         _mm512_mul_pd(dz, dz));
+                        const __mmask8 keep = _mm512_cmp_pd_mask(d2, _mm512_mul_pd(cut, cut), _CMP_LT_OQ) & live;
+                        const __m256i js = _mm256_add_epi32(_mm256_set1_epi32(static_cast<int>(j0)), lane);
+                        _mm256_storeu_si256(reinterpret_cast<__m256i*>(pj.data() + used), _mm256_maskz_compress_epi32(keep, js));
+                        std::fill_n(pi.data() + used, 8, image);
+                        used += static_cast<std::size_t>(__builtin_popcount(keep));
+                    }
+#endif
+                    for (std::uint32_t j = j0; j < end; ++j) {
                         const Vec3 d = x[j] + s - xi;
                         const double cut = ri + radius[j] + skin;
                         pj[used] = j;
