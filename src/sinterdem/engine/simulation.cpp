@@ -671,14 +671,16 @@ double Simulation::compute_forces(bool kick, double half_dt) {
                             if (q % 2 == 1 && (q == c0 || q + 1 == c1) == edge) sweep.push_back(q);
                 }
             }
+        const auto wait_for = [&](std::size_t e) {  // until layer e is swept
+            for (int spins = 0; layer_done[e].load(std::memory_order_acquire) == 0; ++spins)
+                spins < 4096 ? spin_pause() : std::this_thread::yield();
+        };
         for (const std::size_t s : sweep) {
             if (!take(layer_taken[s])) continue;
             if (s % 2 == 1) {
                 // Wait for the even layers that write into this one and that this one writes into.
                 for (const std::size_t e : {s - 1, s + 1})
-                    if (e < layers)
-                        for (int spins = 0; layer_done[e].load(std::memory_order_acquire) == 0; ++spins)
-                            spins < 4096 ? spin_pause() : std::this_thread::yield();
+                    if (e < layers) wait_for(e);
             } else {
                 // An even layer is the first to write into itself and into the odd layer after it.
                 const std::uint32_t zero_end = layer[std::min(s + 2, layers)];
@@ -832,9 +834,10 @@ double Simulation::compute_forces(bool kick, double half_dt) {
             if (count > 0) flush();
             layer_done[s].store(1, std::memory_order_release);
         }
-#pragma omp barrier
         // Pass 2: each particle adds its late pairs, then its walls, then gravity; with `kick`, the
-        // second half kick.
+        // second half kick. The particles of a layer are complete once the layer and the one
+        // before it are swept (and, for the last layer, the first, which holds the late pairs), so
+        // a thread goes on to them without waiting for the whole of pass 1.
         const std::uint32_t* lb = pairs_.late_begin.data();
         const std::uint32_t* lp = pairs_.late.data();
         const Vec3 g = gravity_;
@@ -856,6 +859,11 @@ double Simulation::compute_forces(bool kick, double half_dt) {
         double zt = 0.0;
         for (const std::size_t q : chunks) {
         if (layers > 0 && !take(layer_taken_pass2[q])) continue;
+        if (layers > 0) {
+            wait_for(q);
+            if (q > 0) wait_for(q - 1);
+            if (q + 1 == layers) wait_for(0);
+        }
         const std::size_t p0 = layers > 0 ? layer[q] : 0, p1 = layers > 0 ? layer[q + 1] : n;
         for (std::size_t i = p0; i < p1; ++i) {
             Vec3 fi = sums[i].force(), ti = sums[i].torque();
