@@ -8,8 +8,11 @@
     defined(__BMI2__)
 #define SDEM_FRICTIONAL_SWEEP 1
 // GCC 12's AVX-512 intrinsics start some results from _mm512_undefined_pd() (`__m512d __Y = __Y`),
-// which -Wmaybe-uninitialized reports once inlined; the value is never read.
+// which -Wmaybe-uninitialized (at -O1 -Wuninitialized) reports once inlined; it is never read.
+#if defined(__GNUC__) && !defined(__clang__)
 #pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
+#pragma GCC diagnostic ignored "-Wuninitialized"
+#endif
 #include <immintrin.h>
 #else
 #define SDEM_FRICTIONAL_SWEEP 0

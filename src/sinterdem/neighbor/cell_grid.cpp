@@ -11,8 +11,11 @@
 #if defined(__AVX512F__) && defined(__AVX512VL__)
 #define SDEM_LIST_AVX512 1
 // GCC 12's AVX-512 intrinsics start some results from an undefined value, which
-// -Wmaybe-uninitialized reports once inlined; the value is never read.
+// -Wmaybe-uninitialized (at -O1 -Wuninitialized) reports once inlined; it is never read.
+#if defined(__GNUC__) && !defined(__clang__)
 #pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
+#pragma GCC diagnostic ignored "-Wuninitialized"
+#endif
 #include <immintrin.h>
 #else
 #define SDEM_LIST_AVX512 0
