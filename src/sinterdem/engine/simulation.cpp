@@ -15,13 +15,13 @@
 #include <fmt/format.h>
 
 #include "sinterdem/contact/frictional_batch.hpp"
-#include "sinterdem/engine/frictional_sweep.hpp"
 #include "sinterdem/contact/hertz_mindlin.hpp"
 #include "sinterdem/contact/restitution.hpp"
 #include "sinterdem/contact/sintering.hpp"
 #include "sinterdem/core/constants.hpp"
 #include "sinterdem/core/deterministic_sum.hpp"
 #include "sinterdem/core/error.hpp"
+#include "sinterdem/engine/frictional_sweep.hpp"
 
 namespace sdem {
 
@@ -634,13 +634,13 @@ double Simulation::compute_forces(bool kick, double half_dt) {
         // for it.
         const auto threads = static_cast<std::size_t>(omp_get_num_threads());
         const auto me = static_cast<std::size_t>(omp_get_thread_num());
-        // The blocks hold equal numbers of pairs, not of particles: the first layer also owns the
-        // pairs across the periodic z boundary, the last none beyond itself, which left the
-        // first block about a tenth more work.
-        if (refresh_kin) {
+        if (refresh_kin) {  // every thread's sweep may read any particle's row
 #pragma omp for schedule(static)
             for (std::size_t i = 0; i < n; ++i) kin[i] = kinematic_row(x[i], rad[i], v[i], inv_m[i], w[i]);
         }
+        // The blocks hold equal numbers of pairs, not of particles: the first layer also owns the
+        // pairs across the periodic z boundary, the last none beyond itself, which left the
+        // first block about a tenth more work.
         const std::uint64_t pair_total = begin[n];
         const auto block_edge = [&](std::size_t part) {  // the first layer of the part-th block
             if (part >= threads) return layers;
@@ -858,62 +858,62 @@ double Simulation::compute_forces(bool kick, double half_dt) {
         }
         double zt = 0.0;
         for (const std::size_t q : chunks) {
-        if (layers > 0 && !take(layer_taken_pass2[q])) continue;
-        if (layers > 0) {
-            wait_for(q);
-            if (q > 0) wait_for(q - 1);
-            if (q + 1 == layers) wait_for(0);
-        }
-        const std::size_t p0 = layers > 0 ? layer[q] : 0, p1 = layers > 0 ? layer[q + 1] : n;
-        for (std::size_t i = p0; i < p1; ++i) {
-            Vec3 fi = sums[i].force(), ti = sums[i].torque();
-            for (std::uint32_t s = lb[i]; s < lb[i + 1]; ++s) {
-                const std::uint32_t k = lp[s];
-                // A pair that let go keeps its last force in its slot until the next build.
-                if (!pc_touching[k]) continue;
-                fi -= pc_force[k];
-                ti += torque_late[k];
+            if (layers > 0 && !take(layer_taken_pass2[q])) continue;
+            if (layers > 0) {
+                wait_for(q);
+                if (q > 0) wait_for(q - 1);
+                if (q + 1 == layers) wait_for(0);
             }
-            for (std::size_t wl = 0; wl < nw; ++wl) {
-                const std::size_t c = i * nw + wl;
-                const Wall& wall = walls_[wl];
-                const WallContactGeometry geo = wall_contact(wall, x[i], rad[i]);
-                if (geo.overlap <= 0.0) {
-                    wc_.touching[c] = 0;
-                    wc_.tangential[c] = Vec3{};
-                    wc_.force[c] = Vec3{};
-                    wc_.normal_elastic[c] = 0.0;
-                    continue;
+            const std::size_t p0 = layers > 0 ? layer[q] : 0, p1 = layers > 0 ? layer[q + 1] : n;
+            for (std::size_t i = p0; i < p1; ++i) {
+                Vec3 fi = sums[i].force(), ti = sums[i].torque();
+                for (std::uint32_t s = lb[i]; s < lb[i + 1]; ++s) {
+                    const std::uint32_t k = lp[s];
+                    // A pair that let go keeps its last force in its slot until the next build.
+                    if (!pc_touching[k]) continue;
+                    fi -= pc_force[k];
+                    ti += torque_late[k];
                 }
-                const double lever = std::max(geo.lever, 0.0);
-                const Vec3 vrel = geo.surface_velocity - v[i] - cross(lever * w[i], geo.n);
-                const double vn = dot(vrel, geo.n);
-                const Vec3 vt = vrel - vn * geo.n;
-                const double m_star = 1.0 / inv_m[i];
-                const PairParameters& pp = wall_params_[std::size_t(mat[i]) * nw + wl];
-                const NormalForce fn = kelvin_voigt_normal(pp, rad[i], m_star, geo.overlap, -vn);
-                Vec3& hist = wc_.tangential[c];
-                rotate_history_into_plane(hist, geo.n);
-                const Vec3 ft = mindlin_coulomb_tangential(pp, rad[i], m_star, geo.overlap, fn.total, vt, dt, hist);
-                const Vec3 fw = ft - fn.total * geo.n;
-                fi += fw;
-                ti += lever * cross(geo.n, ft);
-                wc_.force[c] = fw;
-                wc_.normal_elastic[c] = fn.elastic;
-                wc_.lever[c] = lever;
-                wc_.normal[c] = geo.n;
-                wc_.touching[c] = 1;
+                for (std::size_t wl = 0; wl < nw; ++wl) {
+                    const std::size_t c = i * nw + wl;
+                    const Wall& wall = walls_[wl];
+                    const WallContactGeometry geo = wall_contact(wall, x[i], rad[i]);
+                    if (geo.overlap <= 0.0) {
+                        wc_.touching[c] = 0;
+                        wc_.tangential[c] = Vec3{};
+                        wc_.force[c] = Vec3{};
+                        wc_.normal_elastic[c] = 0.0;
+                        continue;
+                    }
+                    const double lever = std::max(geo.lever, 0.0);
+                    const Vec3 vrel = geo.surface_velocity - v[i] - cross(lever * w[i], geo.n);
+                    const double vn = dot(vrel, geo.n);
+                    const Vec3 vt = vrel - vn * geo.n;
+                    const double m_star = 1.0 / inv_m[i];
+                    const PairParameters& pp = wall_params_[std::size_t(mat[i]) * nw + wl];
+                    const NormalForce fn = kelvin_voigt_normal(pp, rad[i], m_star, geo.overlap, -vn);
+                    Vec3& hist = wc_.tangential[c];
+                    rotate_history_into_plane(hist, geo.n);
+                    const Vec3 ft = mindlin_coulomb_tangential(pp, rad[i], m_star, geo.overlap, fn.total, vt, dt, hist);
+                    const Vec3 fw = ft - fn.total * geo.n;
+                    fi += fw;
+                    ti += lever * cross(geo.n, ft);
+                    wc_.force[c] = fw;
+                    wc_.normal_elastic[c] = fn.elastic;
+                    wc_.lever[c] = lever;
+                    wc_.normal[c] = geo.n;
+                    wc_.touching[c] = 1;
+                }
+                if (gravity) fi += p_.mass[i] * g;
+                p_.f[i] = fi;
+                p_.t[i] = ti;
+                if (!kick) continue;
+                const Vec3 vi = p_.v[i] + (half_dt * p_.inv_mass[i]) * damped(fi, p_.v[i], alpha);
+                const Vec3 wi = p_.w[i] + (half_dt * p_.inv_inertia[i]) * damped(ti, p_.w[i], alpha);
+                p_.v[i] = vi;
+                p_.w[i] = wi;
+                zt += (((vi.x + vi.y) + (vi.z + wi.x)) + (wi.y + wi.z)) * 0.0;
             }
-            if (gravity) fi += p_.mass[i] * g;
-            p_.f[i] = fi;
-            p_.t[i] = ti;
-            if (!kick) continue;
-            const Vec3 vi = p_.v[i] + (half_dt * p_.inv_mass[i]) * damped(fi, p_.v[i], alpha);
-            const Vec3 wi = p_.w[i] + (half_dt * p_.inv_inertia[i]) * damped(ti, p_.w[i], alpha);
-            p_.v[i] = vi;
-            p_.w[i] = wi;
-            zt += (((vi.x + vi.y) + (vi.z + wi.x)) + (wi.y + wi.z)) * 0.0;
-        }
         }
         // Exactly 0 unless a velocity is not finite, whatever the order of the threads' sums.
 #pragma omp atomic
