@@ -98,6 +98,30 @@ inline std::uint32_t triple(std::uint32_t m) { return _pdep_u32(m, 0x249249u) * 
 
 inline __m256d load3(const Vec3& a) { return _mm256_maskz_loadu_pd(0x7, &a.x); }
 
+// The first `count` (1 to 8) of the Vec3 at src, as x, y and z vectors (lanes past count are 0).
+inline void load_vec3s(const Vec3* src, int count, __m512d& x, __m512d& y, __m512d& z) {
+    const auto* a = reinterpret_cast<const double*>(src);
+    if (count == 8) {
+        deinterleave3(_mm512_loadu_pd(a), _mm512_loadu_pd(a + 8), _mm512_loadu_pd(a + 16), x, y, z);
+        return;
+    }
+    const std::uint32_t m24 = triple((1u << count) - 1u);
+    deinterleave3(_mm512_maskz_loadu_pd(static_cast<__mmask8>(m24), a),
+                  _mm512_maskz_loadu_pd(static_cast<__mmask8>(m24 >> 8), a + 8),
+                  _mm512_maskz_loadu_pd(static_cast<__mmask8>(m24 >> 16), a + 16), x, y, z);
+}
+
+// x, y and z of eight Vec3 into dst[0..7], only those whose lane is set in m.
+inline void store_vec3s(Vec3* dst, __mmask8 m, __m512d x, __m512d y, __m512d z) {
+    __m512d p, q, r;
+    interleave3(x, y, z, p, q, r);
+    const std::uint32_t m24 = triple(m);
+    auto* a = reinterpret_cast<double*>(dst);
+    _mm512_mask_storeu_pd(a, static_cast<__mmask8>(m24), p);
+    _mm512_mask_storeu_pd(a + 8, static_cast<__mmask8>(m24 >> 8), q);
+    _mm512_mask_storeu_pd(a + 16, static_cast<__mmask8>(m24 >> 16), r);
+}
+
 }  // namespace
 
 void sweep_frictional_pairs(const FrictionalSweep& s, FrictionalBatch& b, std::uint32_t k_begin,
@@ -158,16 +182,8 @@ void sweep_frictional_pairs(const FrictionalSweep& s, FrictionalBatch& b, std::u
             _mm512_store_pd(b.inv_mi + l0, inv_mi);
             _mm512_store_pd(b.inv_mj + l0, inv_mj);
             // The history of a pair that touched at the last step, else +0.
-            const std::uint32_t m24 = triple(valid);
-            const auto* h = reinterpret_cast<const double*>(s.tangential + kg);
-            for (int c = 0; c < 3; ++c) _mm_prefetch(reinterpret_cast<const char*>(h + 24 * 8 + 8 * c), _MM_HINT_T0);
             __m512d hx, hy, hz;
-            if (nv == kLanes)
-                deinterleave3(_mm512_loadu_pd(h), _mm512_loadu_pd(h + 8), _mm512_loadu_pd(h + 16), hx, hy, hz);
-            else
-                deinterleave3(_mm512_maskz_loadu_pd(static_cast<__mmask8>(m24), h),
-                              _mm512_maskz_loadu_pd(static_cast<__mmask8>(m24 >> 8), h + 8),
-                              _mm512_maskz_loadu_pd(static_cast<__mmask8>(m24 >> 16), h + 16), hx, hy, hz);
+            load_vec3s(s.tangential + kg, nv, hx, hy, hz);
             const __m128i had_bytes = _mm_maskz_loadu_epi8(valid, s.touching + kg);
             const auto had = static_cast<__mmask8>(_mm_test_epi8_mask(had_bytes, had_bytes));
             _mm512_store_pd(b.hx + l0, _mm512_maskz_mov_pd(had, hx));
@@ -193,18 +209,10 @@ void sweep_frictional_pairs(const FrictionalSweep& s, FrictionalBatch& b, std::u
             const auto valid = static_cast<__mmask8>((1u << nv) - 1u);
             const auto touching = static_cast<__mmask8>(touch >> l0);
             _mm_mask_storeu_epi8(s.touching + kg, valid, _mm_maskz_set1_epi8(touching, 1));
-            const std::uint32_t m24 = triple(touching);
-            __m512d p, q, r;
-            auto* fo = reinterpret_cast<double*>(s.force + kg);
-            interleave3(_mm512_load_pd(b.fx + l0), _mm512_load_pd(b.fy + l0), _mm512_load_pd(b.fz + l0), p, q, r);
-            _mm512_mask_storeu_pd(fo, static_cast<__mmask8>(m24), p);
-            _mm512_mask_storeu_pd(fo + 8, static_cast<__mmask8>(m24 >> 8), q);
-            _mm512_mask_storeu_pd(fo + 16, static_cast<__mmask8>(m24 >> 16), r);
-            auto* ho = reinterpret_cast<double*>(s.tangential + kg);
-            interleave3(_mm512_load_pd(b.hx + l0), _mm512_load_pd(b.hy + l0), _mm512_load_pd(b.hz + l0), p, q, r);
-            _mm512_mask_storeu_pd(ho, static_cast<__mmask8>(m24), p);
-            _mm512_mask_storeu_pd(ho + 8, static_cast<__mmask8>(m24 >> 8), q);
-            _mm512_mask_storeu_pd(ho + 16, static_cast<__mmask8>(m24 >> 16), r);
+            store_vec3s(s.force + kg, touching, _mm512_load_pd(b.fx + l0), _mm512_load_pd(b.fy + l0),
+                        _mm512_load_pd(b.fz + l0));
+            store_vec3s(s.tangential + kg, touching, _mm512_load_pd(b.hx + l0), _mm512_load_pd(b.hy + l0),
+                        _mm512_load_pd(b.hz + l0));
             _mm512_mask_storeu_pd(s.normal_elastic + kg, touching, _mm512_load_pd(b.fe + l0));
         }
         // Each pair's row for its i (F, T_i) and for its j (-F, T_j), then the sums, in pair order,

@@ -155,6 +155,8 @@ Simulation::Simulation(const Case& c) : case_(c) {
     p_.mass.resize(n);
     p_.inv_mass.resize(n);
     p_.inv_inertia.resize(n);
+    force_rows_.resize(n);
+    kin_.resize(n);
     double mean_radius = 0.0;
     for (std::size_t i = 0; i < n; ++i) {
         const auto& r = recs[i];
@@ -552,7 +554,6 @@ double Simulation::compute_forces(bool kick, double half_dt) {
     // vectorised law; necks and bonds are evaluated one by one in the same sweep.
     const std::uint32_t* layer = pairs_.layer_begin.data();
     const std::size_t layers = pairs_.layer_begin.empty() ? 0 : pairs_.layer_begin.size() - 1;
-    if (force_rows_.size() != n) force_rows_.resize(n);
     ForceRow* sums = force_rows_.data();
     Vec3* torque_late = torque_late_.data();
     std::vector<std::atomic<std::uint32_t>> layer_done(layers);
@@ -574,15 +575,13 @@ double Simulation::compute_forces(bool kick, double half_dt) {
     // no pair of materials sinters at this temperature.
     const bool vector_sweep = frictional_sweep_available() &&
                        std::none_of(sintering_active_.begin(), sintering_active_.end(), [](std::uint8_t a) { return a != 0; });
-    if (vector_sweep && kin_.size() != n) kin_.resize(n);
     KinematicRow* const kin = kin_.data();
     // The rows are fresh when advance() has just written them and nothing has moved the particles
     // or changed their radii since; they serve one pass.
     const bool refresh_kin = vector_sweep && !kin_fresh_;
     kin_fresh_ = false;
     FrictionalSweep frictional{kin, mat, params, nm, uniform_params, owner, partner, image, shift,
-                               pc_.touching.data(), pc_.tangential.data(), pc_.force.data(), pc_.normal_elastic.data(),
-                               sums, torque_late};
+                               pc_touching, pc_tangential, pc_force, pc_elastic, sums, torque_late};
     double z = 0.0;
     // Each thread has its own copies of the pointers (firstprivate): shared ones would be read
     // through the outlined region's argument block after every store.
@@ -977,7 +976,6 @@ void Simulation::advance(double dt) {
     // hand; a rebuild (which reorders the particles) or new radii before the forces make the
     // force pass write them again.
     const bool pack = frictional_sweep_available();
-    if (pack && kin_.size() != n) kin_.resize(n);
     KinematicRow* const kin = kin_.data();
 #pragma omp parallel for schedule(static) reduction(max : max_d2, max_dr) if (n >= kParallelMin)
     for (std::size_t i = 0; i < n; ++i) {
