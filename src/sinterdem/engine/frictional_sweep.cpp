@@ -233,20 +233,24 @@ void sweep_frictional_pairs(const FrictionalSweep& s, FrictionalBatch& b, std::u
             transpose_8x8(on_j, rows);
             for (int p = 0; p < kLanes; ++p) _mm512_store_pd(row_j[l0 + p], rows[p]);
         }
-        // The owner's sum stays in a register over a run of its pairs (the pairs are listed by
-        // owner): stored after every pair, reloaded only for a new owner (a select, not a branch,
-        // which would be as good as random), so a run adds in registers instead of waiting for
-        // each store to come back from memory. No pair writes its own owner's row as a partner.
+        // The owner's sum stays in a register over the run of its pairs (the pairs are listed by
+        // owner): loaded by a select (not a branch, which would be as good as random) for a new owner
+        // and stored at the run's last touching pair; the pairs before it store to a scratch row, so
+        // that no load of an owner's row waits for a store to it and a run adds in registers. No
+        // pair writes an owner's row as a partner during the owner's run (j > i).
+        alignas(64) double scratch[8];
         __m512d acc = _mm512_setzero_pd();
         std::uint32_t held = ~std::uint32_t{0};
-        for (std::uint32_t m = touch; m != 0; m &= m - 1) {
+        for (std::uint32_t m = touch; m != 0;) {
             const int l = __builtin_ctz(m);
+            m &= m - 1;
             const std::uint32_t k = k0 + static_cast<std::uint32_t>(l), i = s.owner[k], j = s.partner[k];
+            const bool last = m == 0 || s.owner[k0 + static_cast<std::uint32_t>(__builtin_ctz(m))] != i;
             double* si = s.sums[i].v;
             acc = _mm512_mask_blend_pd(_cvtu32_mask8(i == held ? 0u : 0xFFu), acc, _mm512_load_pd(si));
             held = i;
             acc = _mm512_add_pd(acc, _mm512_load_pd(row_i[l]));
-            _mm512_store_pd(si, acc);
+            _mm512_store_pd(last ? si : scratch, acc);
             if (j >= late_from) {
                 s.torque_late[k] = {b.tjx[l], b.tjy[l], b.tjz[l]};
                 continue;
