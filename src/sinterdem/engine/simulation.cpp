@@ -676,15 +676,11 @@ double Simulation::compute_forces(bool kick, double half_dt) {
         };
         for (const std::size_t s : sweep) {
             if (!take(layer_taken[s])) continue;
-            if (s % 2 == 1) {
-                // Wait for the even layers that write into this one and that this one writes into.
+            // Wait for the even layers that write into this one and that this one writes into (the
+            // sums start at zero: pass 2 leaves them so).
+            if (s % 2 == 1)
                 for (const std::size_t e : {s - 1, s + 1})
                     if (e < layers) wait_for(e);
-            } else {
-                // An even layer is the first to write into itself and into the odd layer after it.
-                const std::uint32_t zero_end = layer[std::min(s + 2, layers)];
-                for (std::uint32_t i = layer[s]; i < zero_end; ++i) sums[i] = ForceRow{};
-            }
             late_from = layer[std::min(s + 2, layers)];
             const std::uint32_t k_begin = begin[layer[s]], k_end = begin[layer[s + 1]];
             if (vector_sweep) {
@@ -866,6 +862,7 @@ double Simulation::compute_forces(bool kick, double half_dt) {
             const std::size_t p0 = layers > 0 ? layer[q] : 0, p1 = layers > 0 ? layer[q + 1] : n;
             for (std::size_t i = p0; i < p1; ++i) {
                 Vec3 fi = sums[i].force(), ti = sums[i].torque();
+                sums[i] = ForceRow{};  // for the next pass, while the row is in the cache
                 for (std::uint32_t s = lb[i]; s < lb[i + 1]; ++s) {
                     const std::uint32_t k = lp[s];
                     // A pair that let go keeps its last force in its slot until the next build.

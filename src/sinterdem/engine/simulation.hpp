@@ -249,7 +249,7 @@ private:
     // Largest radius growth since the last build [m]; < 0: to be measured (after a restore).
     double growth_since_build_ = -1.0;
     std::vector<Vec3> torque_late_;  // torque on j of the late pairs (PairList::late), by pair
-    std::vector<ForceRow> force_rows_;  // per particle: the force pass's sums (frictional_sweep.hpp)
+    std::vector<ForceRow> force_rows_;  // per particle: the force pass's sums (frictional_sweep.hpp), zero between passes
     std::vector<KinematicRow> kin_;     // per particle: what the vector sweep reads of it
     bool kin_fresh_ = false;            // kin_ holds the particles as they are now (advance)
     WallContacts wc_;
