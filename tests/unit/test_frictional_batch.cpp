@@ -231,20 +231,34 @@ TEST(FrictionalSweep, EqualsTheScalarPathPairByPair) {
 
     std::vector<sdem::KinematicRow> kin(n);
     for (std::size_t i = 0; i < n; ++i) kin[i] = sdem::kinematic_row(x[i], radius[i], v[i], inv_mass[i], w[i]);
-    const sdem::FrictionalSweep sweep{kin.data(), material.data(), params, 2, false, owner.data(), partner.data(), image.data(), shift,
-                                      touching.data(), tangential.data(), force.data(), elastic.data(), sums.data(),
-                                      torque_late.data()};
-    sdem::FrictionalBatch batch;
-    sdem::sweep_frictional_pairs(sweep, batch, 0, static_cast<std::uint32_t>(m), late_from, dt);
-    for (std::size_t k = 0; k < m; ++k) {
-        ASSERT_EQ(touching[k], touching_ref[k]) << "pair " << k;
-        ASSERT_TRUE(same(tangential[k], tangential_ref[k])) << "pair " << k;
-        ASSERT_TRUE(same(force[k], force_ref[k])) << "pair " << k;
-        ASSERT_TRUE(same(elastic[k], elastic_ref[k])) << "pair " << k;
-        ASSERT_TRUE(same(torque_late[k], torque_late_ref[k])) << "pair " << k;
+    // With store_forces, every slot as the scalar path leaves it; without, the force and normal
+    // elastic force slots as they were, but for the late pairs' forces (pass 2 adds them).
+    for (const bool store_forces : {true, false}) {
+        std::vector<std::uint8_t> touching_out = touching;
+        std::vector<Vec3> tangential_out = tangential, force_out = force, torque_late_out = torque_late;
+        std::vector<double> elastic_out = elastic;
+        std::vector<sdem::ForceRow> sums_out = sums;
+        const sdem::FrictionalSweep sweep{kin.data(),          material.data(),        params,
+                                          2,                   false,                  owner.data(),
+                                          partner.data(),      image.data(),           shift,
+                                          touching_out.data(), tangential_out.data(),  force_out.data(),
+                                          elastic_out.data(),  store_forces,           sums_out.data(),
+                                          torque_late_out.data()};
+        sdem::FrictionalBatch batch;
+        sdem::sweep_frictional_pairs(sweep, batch, 0, static_cast<std::uint32_t>(m), late_from, dt);
+        for (std::size_t k = 0; k < m; ++k) {
+            const bool late_force = touching_ref[k] && partner[k] >= late_from;
+            const Vec3& f_expected = store_forces || late_force ? force_ref[k] : force[k];
+            ASSERT_EQ(touching_out[k], touching_ref[k]) << "pair " << k;
+            ASSERT_TRUE(same(tangential_out[k], tangential_ref[k])) << "pair " << k;
+            ASSERT_TRUE(same(force_out[k], f_expected)) << "pair " << k << ", store_forces " << store_forces;
+            ASSERT_TRUE(same(elastic_out[k], store_forces ? elastic_ref[k] : elastic[k])) << "pair " << k;
+            ASSERT_TRUE(same(torque_late_out[k], torque_late_ref[k])) << "pair " << k;
+        }
+        for (std::size_t i = 0; i < n; ++i)
+            for (int c = 0; c < 8; ++c)
+                ASSERT_TRUE(same(sums_out[i].v[c], sums_ref[i].v[c])) << "particle " << i << ", " << c;
     }
-    for (std::size_t i = 0; i < n; ++i)
-        for (int c = 0; c < 8; ++c) ASSERT_TRUE(same(sums[i].v[c], sums_ref[i].v[c])) << "particle " << i << ", " << c;
 }
 
 }  // namespace

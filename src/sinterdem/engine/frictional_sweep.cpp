@@ -202,17 +202,19 @@ void sweep_frictional_pairs(const FrictionalSweep& s, FrictionalBatch& b, std::u
         }
         b.count = nb;
         evaluate_frictional_batch(b, dt);
-        // Stores of the touching pairs: whether they touch, force, history, normal elastic force.
+        // Stores of the touching pairs: whether they touch, history, and (store_forces) force and normal
+        // elastic force.
         for (int g = 0; g < kGroups && g * kLanes < nb; ++g) {
             const int l0 = g * kLanes, nv = std::min(kLanes, nb - l0);
             const std::uint32_t kg = k0 + l0;
             const auto valid = static_cast<__mmask8>((1u << nv) - 1u);
             const auto touching = static_cast<__mmask8>(touch >> l0);
             _mm_mask_storeu_epi8(s.touching + kg, valid, _mm_maskz_set1_epi8(touching, 1));
-            store_vec3s(s.force + kg, touching, _mm512_load_pd(b.fx + l0), _mm512_load_pd(b.fy + l0),
-                        _mm512_load_pd(b.fz + l0));
             store_vec3s(s.tangential + kg, touching, _mm512_load_pd(b.hx + l0), _mm512_load_pd(b.hy + l0),
                         _mm512_load_pd(b.hz + l0));
+            if (!s.store_forces) continue;
+            store_vec3s(s.force + kg, touching, _mm512_load_pd(b.fx + l0), _mm512_load_pd(b.fy + l0),
+                        _mm512_load_pd(b.fz + l0));
             _mm512_mask_storeu_pd(s.normal_elastic + kg, touching, _mm512_load_pd(b.fe + l0));
         }
         // Each pair's row for its i (F, T_i) and for its j (-F, T_j), then the sums, in pair order,
@@ -253,6 +255,7 @@ void sweep_frictional_pairs(const FrictionalSweep& s, FrictionalBatch& b, std::u
             _mm512_store_pd(last ? si : scratch, acc);
             if (j >= late_from) {
                 s.torque_late[k] = {b.tjx[l], b.tjy[l], b.tjz[l]};
+                s.force[k] = {b.fx[l], b.fy[l], b.fz[l]};
                 continue;
             }
             double* sj = s.sums[j].v;

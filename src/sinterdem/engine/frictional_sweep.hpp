@@ -68,11 +68,13 @@ struct FrictionalSweep {
     const std::uint32_t* partner = nullptr;
     const std::uint8_t* image = nullptr;
     const Vec3* shift = nullptr;
-    // Pair contacts (read and written).
+    // Pair contacts (read and written). The force and normal elastic force of a touching pair are
+    // stored only with `store_forces` (the late pairs' forces always: pass 2 adds them).
     std::uint8_t* touching = nullptr;
     Vec3* tangential = nullptr;
     Vec3* force = nullptr;
     double* normal_elastic = nullptr;
+    bool store_forces = true;
     // Particle sums (added to) and the j-torques kept for pass 2 of late pairs.
     ForceRow* sums = nullptr;
     Vec3* torque_late = nullptr;

@@ -184,7 +184,7 @@ private:
     // checkpoint was written.
     int run_stage(std::size_t k, double t_end) {
         const auto& cs = sim_.config();
-        const auto every = std::chrono::duration<double>(cs.output.checkpoint_every);
+        const auto every = every_checkpoint();
         for (;;) {
             const double remaining = t_end - sim_.time();
             if (remaining <= 1e-12 * std::max(1.0, std::abs(t_end))) break;
@@ -193,7 +193,7 @@ private:
             // stage ends exactly on time.
             const bool last = remaining <= dt_ * (1.0 + 1e-6);
             const double step = last ? remaining : dt_;
-            sim_.advance(step);  // throws RuntimeFailure on a non-finite state
+            sim_.advance(step, keeps_pair_forces(last));  // throws RuntimeFailure on a non-finite state
             if (last) sim_.set_time(t_end);
             if (sim_.steps() % std::uint64_t(cs.output.track_every) == 0) write_track_rows();
             if (sim_.time() >= next_history_ - 1e-12 * std::abs(next_history_) && !last) write_history_row();
@@ -206,6 +206,22 @@ private:
             if (sim_.steps() % 16 == 0 && Clock::now() - last_checkpoint_ >= every) save_checkpoint(k, false);
         }
         return 0;
+    }
+
+    // Whether the coming step must keep each pair's force (Simulation::advance): when the
+    // history row or the stage's snapshot after it reads the stresses, and when a checkpoint is
+    // due after it, so that a checkpoint holds the forces of its state. (One that falls due during
+    // the step holds those of an earlier step: nothing reads them before the next step overwrites
+    // them.)
+    bool keeps_pair_forces(bool last) const {
+        const std::uint64_t steps = sim_.steps() + 1;
+        const double t = sim_.time() + dt_;  // the time after the step unless it is the last
+        return last || t >= next_history_ - 1e-12 * std::abs(next_history_) ||
+               (steps % 16 == 0 && Clock::now() - last_checkpoint_ >= every_checkpoint()) || pending_interrupt() != 0;
+    }
+
+    std::chrono::duration<double> every_checkpoint() const {
+        return std::chrono::duration<double>(sim_.config().output.checkpoint_every);
     }
 
     // Every kTimeStepRefresh steps: the step taken since the last refresh (or the given one, about

@@ -522,7 +522,7 @@ inline Vec3 damped(const Vec3& f, const Vec3& v, double alpha) {
 
 }  // namespace
 
-double Simulation::compute_forces(bool kick, double half_dt) {
+double Simulation::compute_forces(bool kick, double half_dt, bool keep_pair_forces) {
     const std::size_t n = p_.size(), nw = walls_.size();
     const double dt = last_dt_;
     const Vec3* x = p_.x.data();
@@ -581,7 +581,7 @@ double Simulation::compute_forces(bool kick, double half_dt) {
     const bool refresh_kin = vector_sweep && !kin_fresh_;
     kin_fresh_ = false;
     FrictionalSweep frictional{kin, mat, params, nm, uniform_params, owner, partner, image, shift,
-                               pc_touching, pc_tangential, pc_force, pc_elastic, sums, torque_late};
+                               pc_touching, pc_tangential, pc_force, pc_elastic, keep_pair_forces, sums, torque_late};
     double z = 0.0;
     // Each thread has its own copies of the pointers (firstprivate): shared ones would be read
     // through the outlined region's argument block after every store.
@@ -959,7 +959,7 @@ double Simulation::compute_forces(bool kick, double half_dt) {
 }
 
 
-void Simulation::advance(double dt) {
+void Simulation::advance(double dt, bool keep_pair_forces) {
     const std::size_t n = p_.size();
     last_dt_ = dt;
     const double h = 0.5 * dt;
@@ -1014,10 +1014,15 @@ void Simulation::advance(double dt) {
     // torque makes the velocity non-finite, and positions change only by dt v, so v and w cover
     // the whole state. It costs about 6 instructions per particle and step, under 1 % of a step
     // (docs/reliability.md).
-    const bool bad = compute_forces(true, h) != 0.0;
+    const bool bad = compute_forces(true, h, keep_pair_forces) != 0.0;
     update_servos(dt);
     ++steps_;
-    if (bad) fail_non_finite();
+    if (bad) {
+        // The pair forces name the contact at fault: evaluated again at the same positions if the
+        // step did not keep them (the state is lost anyway; the last checkpoint is kept).
+        if (!keep_pair_forces) compute_forces();
+        fail_non_finite();
+    }
 }
 
 void Simulation::fail_non_finite() const {

@@ -163,7 +163,12 @@ public:
     // One velocity-Verlet step of length dt. Throws RuntimeFailure, naming the particle and the
     // time, when a position, velocity or angular velocity (so also a force or torque) is not
     // finite after the step.
-    void advance(double dt);
+    //
+    // keep_pair_forces = false: the step need not store each touching pair's force and normal
+    // elastic force (pair_contacts()) where the vector sweep evaluates them: what reads them (the
+    // stresses, energies and force balance of the outputs) must not come before a step that keeps
+    // them. Pass 2 and the dynamics never need them.
+    void advance(double dt, bool keep_pair_forces = true);
 
     // time_step_safety x critical step (Rayleigh step of the stiffest particle, and the
     // Gershgorin bound on the stiffness of the current contacts); see docs/design.md.
@@ -217,7 +222,7 @@ private:
     void rebuild();
     // Forces and torques of the current state; with `kick` also the second half kick
     // v += half_dt F/m, and then returns 0, or NaN when a velocity is not finite.
-    double compute_forces(bool kick = false, double half_dt = 0.0);
+    double compute_forces(bool kick = false, double half_dt = 0.0, bool keep_pair_forces = true);
     void update_servos(double dt);
     double stage_fraction() const;
     void axial_extent(const Vec3& axis, double& lo, double& hi) const;
