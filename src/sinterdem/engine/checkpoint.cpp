@@ -146,7 +146,19 @@ struct CheckpointAccess {
         w.put<std::uint64_t>(p.size());
         w.put_vector(p.id);
         w.put_vector(p.material);
-        for (const auto* v : {&p.x, &p.v, &p.w, &p.f, &p.t, &p.v_contact, &p.w_contact, &p.x_at_build}) w.put_vector(*v);
+        // The velocities at the contact time, from the sweep's rows where only they hold them.
+        const auto contact_velocities = [&](const std::vector<Vec3>& array, bool angular) {
+            std::vector<Vec3> out = array;
+            if (s.contact_velocities_in_rows_)
+                for (std::size_t i = 0; i < out.size(); ++i) {
+                    const double* r = angular ? s.kin_[i].w : s.kin_[i].v;
+                    out[i] = {r[0], r[1], r[2]};
+                }
+            return out;
+        };
+        const std::vector<Vec3> v_contact = contact_velocities(p.v_contact, false);
+        const std::vector<Vec3> w_contact = contact_velocities(p.w_contact, true);
+        for (const auto* v : {&p.x, &p.v, &p.w, &p.f, &p.t, &v_contact, &w_contact, &p.x_at_build}) w.put_vector(*v);
         for (const auto* v : {&p.radius, &p.radius0, &p.mass, &p.mass_scale, &p.inv_mass, &p.inv_inertia,
                               &p.radius_at_build})
             w.put_vector(*v);
@@ -215,6 +227,8 @@ struct CheckpointAccess {
         rd.get_vector(p.material, n, "the particle materials");
         for (auto* v : {&p.x, &p.v, &p.w, &p.f, &p.t, &p.v_contact, &p.w_contact, &p.x_at_build})
             rd.get_vector(*v, n, "a particle vector array");
+        s.contact_velocities_in_rows_ = false;
+        s.kin_fresh_ = false;
         for (auto* v : {&p.radius, &p.radius0, &p.mass, &p.mass_scale, &p.inv_mass, &p.inv_inertia, &p.radius_at_build})
             rd.get_vector(*v, n, "a particle scalar array");
         for (auto m : p.material)

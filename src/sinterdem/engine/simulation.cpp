@@ -421,7 +421,20 @@ double Simulation::max_radius_growth() const {
     return max_dr;
 }
 
+void Simulation::sync_contact_velocities() {
+    if (!contact_velocities_in_rows_) return;
+    const std::size_t n = p_.size();
+#pragma omp parallel for schedule(static) if (n >= kParallelMin)
+    for (std::size_t i = 0; i < n; ++i) {
+        const KinematicRow& r = kin_[i];
+        p_.v_contact[i] = {r.v[0], r.v[1], r.v[2]};
+        p_.w_contact[i] = {r.w[0], r.w[1], r.w[2]};
+    }
+    contact_velocities_in_rows_ = false;
+}
+
 void Simulation::rebuild() {
+    sync_contact_velocities();  // the rows are rebuilt from the arrays after the reordering
     const std::size_t n = p_.size(), nw = walls_.size();
     const bool parallel = n >= kParallelMin;
 #pragma omp parallel for schedule(static) if (parallel)
@@ -580,6 +593,12 @@ double Simulation::compute_forces(bool kick, double half_dt, bool keep_pair_forc
     // or changed their radii since; they serve one pass.
     const bool refresh_kin = vector_sweep && !kin_fresh_;
     kin_fresh_ = false;
+    // The velocities at the contact time are in the rows alone after a drift for the sweep; the
+    // arrays are needed to fill the rows again, by the walls and by the pair-by-pair path.
+    if (contact_velocities_in_rows_ &&
+        (refresh_kin || nw > 0 || !vector_sweep ||
+         std::any_of(pc_.state.begin(), pc_.state.end(), [](std::uint8_t st) { return st != kFrictional; })))
+        sync_contact_velocities();
     FrictionalSweep frictional{kin, mat, params, nm, uniform_params, owner, partner, image, shift,
                                pc_touching, pc_tangential, pc_force, pc_elastic, keep_pair_forces, sums, torque_late};
     double z = 0.0;
@@ -983,13 +1002,19 @@ void Simulation::advance(double dt, bool keep_pair_forces) {
         p_.v[i] = vi;
         p_.w[i] = wi;
         p_.x[i] = xi;
-        p_.v_contact[i] = vi + dv;
-        p_.w_contact[i] = wi + dw;
-        if (pack) kin[i] = kinematic_row(xi, p_.radius[i], vi + dv, p_.inv_mass[i], wi + dw);
+        // The velocities at the contact time go into the rows alone where the sweep reads them
+        // (a force pass that needs them as arrays copies them over: sync_contact_velocities).
+        if (pack) {
+            kin[i] = kinematic_row(xi, p_.radius[i], vi + dv, p_.inv_mass[i], wi + dw);
+        } else {
+            p_.v_contact[i] = vi + dv;
+            p_.w_contact[i] = wi + dw;
+        }
         max_d2 = std::max(max_d2, norm2(xi - p_.x_at_build[i]));
         if (measure_growth) max_dr = std::max(max_dr, p_.radius[i] - p_.radius_at_build[i]);
     }
     kin_fresh_ = pack;
+    contact_velocities_in_rows_ = pack;
     growth_since_build_ = max_dr;
     for (auto& w : walls_) {
         w.point += dt * w.velocity;

@@ -220,6 +220,9 @@ private:
     // Largest growth of a radius since the last neighbour build [m].
     double max_radius_growth() const;
     void rebuild();
+    // Copies the velocities at the contact time from kin_ into the particle arrays if they are
+    // only there.
+    void sync_contact_velocities();
     // Forces and torques of the current state; with `kick` also the second half kick
     // v += half_dt F/m, and then returns 0, or NaN when a velocity is not finite.
     double compute_forces(bool kick = false, double half_dt = 0.0, bool keep_pair_forces = true);
@@ -257,6 +260,8 @@ private:
     std::vector<ForceRow> force_rows_;  // per particle: the force pass's sums (frictional_sweep.hpp), zero between passes
     std::vector<KinematicRow> kin_;     // per particle: what the vector sweep reads of it
     bool kin_fresh_ = false;            // kin_ holds the particles as they are now (advance)
+    // Particles::v_contact and w_contact are stale: kin_ holds the values (advance, for the sweep).
+    bool contact_velocities_in_rows_ = false;
     WallContacts wc_;
     double skin_ = 0.0, max_radius0_ = 0.0, mass_scaling_ = 1.0, mass_scaling_min_ = 1.0;
     double auto_target_step_ = 0.0;  // [s], the step "auto" mass scaling aims at
