@@ -150,10 +150,8 @@ struct CheckpointAccess {
         const auto contact_velocities = [&](const std::vector<Vec3>& array, bool angular) {
             std::vector<Vec3> out = array;
             if (s.contact_velocities_in_rows_)
-                for (std::size_t i = 0; i < out.size(); ++i) {
-                    const double* r = angular ? s.kin_[i].w : s.kin_[i].v;
-                    out[i] = {r[0], r[1], r[2]};
-                }
+                for (std::size_t i = 0; i < out.size(); ++i)
+                    out[i] = angular ? s.kin_[i].angular_velocity() : s.kin_[i].velocity();
             return out;
         };
         const std::vector<Vec3> v_contact = contact_velocities(p.v_contact, false);

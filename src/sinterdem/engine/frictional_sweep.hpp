@@ -46,6 +46,8 @@ struct alignas(32) KinematicRow {
     double x[4];  // x, y, z, radius
     double v[4];  // v_x, v_y, v_z, 1/mass
     double w[4];  // w_x, w_y, w_z, 0
+    Vec3 velocity() const { return {v[0], v[1], v[2]}; }
+    Vec3 angular_velocity() const { return {w[0], w[1], w[2]}; }
 };
 
 inline KinematicRow kinematic_row(const Vec3& x, double radius, const Vec3& v, double inv_mass, const Vec3& w) {

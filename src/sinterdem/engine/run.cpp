@@ -184,7 +184,6 @@ private:
     // checkpoint was written.
     int run_stage(std::size_t k, double t_end) {
         const auto& cs = sim_.config();
-        const auto every = every_checkpoint();
         for (;;) {
             const double remaining = t_end - sim_.time();
             if (remaining <= 1e-12 * std::max(1.0, std::abs(t_end))) break;
@@ -196,14 +195,14 @@ private:
             sim_.advance(step, keeps_pair_forces(last));  // throws RuntimeFailure on a non-finite state
             if (last) sim_.set_time(t_end);
             if (sim_.steps() % std::uint64_t(cs.output.track_every) == 0) write_track_rows();
-            if (sim_.time() >= next_history_ - 1e-12 * std::abs(next_history_) && !last) write_history_row();
+            if (history_due(sim_.time()) && !last) write_history_row();
             if (sim_.steps() % 1000 == 0) progress();
             // Checkpoints only read the state, so when they happen does not change the results.
             if (const int signal = pending_interrupt()) {
                 save_checkpoint(k, false);
                 return signal;
             }
-            if (sim_.steps() % 16 == 0 && Clock::now() - last_checkpoint_ >= every) save_checkpoint(k, false);
+            if (checkpoint_due(sim_.steps())) save_checkpoint(k, false);
         }
         return 0;
     }
@@ -214,14 +213,16 @@ private:
     // the step holds those of an earlier step: nothing reads them before the next step overwrites
     // them.)
     bool keeps_pair_forces(bool last) const {
-        const std::uint64_t steps = sim_.steps() + 1;
-        const double t = sim_.time() + dt_;  // the time after the step unless it is the last
-        return last || t >= next_history_ - 1e-12 * std::abs(next_history_) ||
-               (steps % 16 == 0 && Clock::now() - last_checkpoint_ >= every_checkpoint()) || pending_interrupt() != 0;
+        // dt_: the time after the step unless it is the last.
+        return last || history_due(sim_.time() + dt_) || checkpoint_due(sim_.steps() + 1) || pending_interrupt() != 0;
     }
 
-    std::chrono::duration<double> every_checkpoint() const {
-        return std::chrono::duration<double>(sim_.config().output.checkpoint_every);
+    // Whether a history row is due at time t, and a periodic checkpoint after step `steps` (looked
+    // at every 16 steps).
+    bool history_due(double t) const { return t >= next_history_ - 1e-12 * std::abs(next_history_); }
+    bool checkpoint_due(std::uint64_t steps) const {
+        return steps % 16 == 0 &&
+               Clock::now() - last_checkpoint_ >= std::chrono::duration<double>(sim_.config().output.checkpoint_every);
     }
 
     // Every kTimeStepRefresh steps: the step taken since the last refresh (or the given one, about

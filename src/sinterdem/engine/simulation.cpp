@@ -426,9 +426,8 @@ void Simulation::sync_contact_velocities() {
     const std::size_t n = p_.size();
 #pragma omp parallel for schedule(static) if (n >= kParallelMin)
     for (std::size_t i = 0; i < n; ++i) {
-        const KinematicRow& r = kin_[i];
-        p_.v_contact[i] = {r.v[0], r.v[1], r.v[2]};
-        p_.w_contact[i] = {r.w[0], r.w[1], r.w[2]};
+        p_.v_contact[i] = kin_[i].velocity();
+        p_.w_contact[i] = kin_[i].angular_velocity();
     }
     contact_velocities_in_rows_ = false;
 }
