@@ -64,15 +64,23 @@ std::set<PairKey> brute_force_pairs(const sdem::PeriodicBox& box, const std::vec
     std::set<PairKey> out;
     const int ax = box.periodic[0] ? 1 : 0, ay = box.periodic[1] ? 1 : 0, az = box.periodic[2] ? 1 : 0;
     for (std::uint32_t i = 0; i < x.size(); ++i)
-        for (std::uint32_t j = i + 1; j < x.size(); ++j)
-            for (int sx = -ax; sx <= ax; ++sx)
-                for (int sy = -ay; sy <= ay; ++sy)
+        for (std::uint32_t j = i + 1; j < x.size(); ++j) {
+            const double cut = r[i] + r[j] + skin, cut2 = cut * cut;
+            // An image whose x (or y) distance alone reaches the cut is skipped: |d|^2 >= d_x^2.
+            for (int sx = -ax; sx <= ax; ++sx) {
+                const double dx = x[j].x + shifts[sdem::image_code(sx, 0, 0)].x - x[i].x;
+                if (dx * dx >= cut2) continue;
+                for (int sy = -ay; sy <= ay; ++sy) {
+                    const double dy = x[j].y + shifts[sdem::image_code(0, sy, 0)].y - x[i].y;
+                    if (dy * dy >= cut2) continue;
                     for (int sz = -az; sz <= az; ++sz) {
                         const std::uint8_t image = sdem::image_code(sx, sy, sz);
                         const Vec3 d = x[j] + shifts[image] - x[i];
-                        const double cut = r[i] + r[j] + skin;
-                        if (sdem::norm2(d) < cut * cut) out.insert({i, j, image});
+                        if (sdem::norm2(d) < cut2) out.insert({i, j, image});
                     }
+                }
+            }
+        }
     return out;
 }
 
@@ -364,6 +372,10 @@ TEST(CellGrid, RebuildTestNeverKeepsAListThatMissesAContact) {
                        12);
     check_rebuild_test({"periodic xy", 900, {0, 0, 0}, {2.2e-3, 2.2e-3, 2.5e-3}, {true, true, false}, kR0, 0.2 * kR0},
                        13);
+    // Enough particles for the test's threads (sdem::kParallelMin), at the same density.
+    check_rebuild_test({"periodic xyz, threaded", 2500, {0, 0, 0}, {3.1e-3, 3.1e-3, 3.5e-3}, {true, true, true}, kR0,
+                        0.3 * kR0},
+                       14);
 }
 
 }  // namespace

@@ -534,6 +534,17 @@ inline Vec3 damped(const Vec3& f, const Vec3& v, double alpha) {
 
 }  // namespace
 
+namespace {
+// Whether every pair is frictional (kFrictional is 0): an OR of the state bytes, which the compiler
+// vectorises (std::any_of, with its early exit, went byte by byte, about 1 % of a step at N = 20 000).
+bool all_frictional(std::span<const std::uint8_t> state) {
+    static_assert(kFrictional == 0);
+    std::uint8_t any = 0;
+    for (const std::uint8_t st : state) any |= st;
+    return any == 0;
+}
+}  // namespace
+
 double Simulation::compute_forces(bool kick, double half_dt, bool keep_pair_forces) {
     const std::size_t n = p_.size(), nw = walls_.size();
     const double dt = last_dt_;
@@ -594,9 +605,7 @@ double Simulation::compute_forces(bool kick, double half_dt, bool keep_pair_forc
     kin_fresh_ = false;
     // The velocities at the contact time are in the rows alone after a drift for the sweep; the
     // arrays are needed to fill the rows again, by the walls and by the pair-by-pair path.
-    if (contact_velocities_in_rows_ &&
-        (refresh_kin || nw > 0 || !vector_sweep ||
-         std::any_of(pc_.state.begin(), pc_.state.end(), [](std::uint8_t st) { return st != kFrictional; })))
+    if (contact_velocities_in_rows_ && (refresh_kin || nw > 0 || !vector_sweep || !all_frictional(pc_.state)))
         sync_contact_velocities();
     FrictionalSweep frictional{kin, mat, params, nm, uniform_params, owner, partner, image, shift,
                                pc_touching, pc_tangential, pc_force, pc_elastic, keep_pair_forces, sums, torque_late};
@@ -702,9 +711,7 @@ double Simulation::compute_forces(bool kick, double half_dt, bool keep_pair_forc
             late_from = layer[std::min(s + 2, layers)];
             const std::uint32_t k_begin = begin[layer[s]], k_end = begin[layer[s + 1]];
             if (vector_sweep) {
-                std::uint8_t states = 0;
-                for (std::uint32_t k = k_begin; k < k_end; ++k) states |= pc_state[k];
-                if (states == kFrictional) {
+                if (all_frictional({pc_state + k_begin, pc_state + k_end})) {
                     sweep_frictional_pairs(frictional, batch, k_begin, k_end, late_from, dt);
                     layer_done[s].store(1, std::memory_order_release);
                     continue;

@@ -1,6 +1,7 @@
 #include "sinterdem/neighbor/cell_grid.hpp"
 
 #include <algorithm>
+#include <atomic>
 
 #include "sinterdem/core/parallel.hpp"
 #include <cmath>
@@ -317,49 +318,80 @@ void transpose_pair_list(PairList& out) {
 
 bool pair_list_may_miss_contact(const CellGrid& grid, const PeriodicBox& box, std::span<const Vec3> x_build,
                                 std::span<const double> r_build, std::span<const Vec3> x_now, double growth,
-                                double skin, std::vector<double>& moved) {
+                                double skin, std::vector<double>& moved2) {
     const std::size_t n = x_now.size();
     const double h = 0.5 * skin - growth;
     if (h <= 0.0) return true;
-    moved.resize(n);
-    double d_max = 0.0, r_max = 0.0;
-#pragma omp parallel for schedule(static) reduction(max : d_max, r_max) if (n >= kParallelMin)
-    for (std::size_t i = 0; i < n; ++i) {
-        moved[i] = norm(x_now[i] - x_build[i]);
-        d_max = std::max(d_max, moved[i]);
-        r_max = std::max(r_max, r_build[i]);
-    }
-    if (d_max < h) return false;  // the usual test: no pair can have closed a gap of `skin`
     double min_cell = grid.cell_size[0];
+    bool too_few_cells = false;
     for (int k = 0; k < 3; ++k) {
         min_cell = std::min(min_cell, grid.cell_size[k]);
-        if (grid.periodic[k] && grid.dims[k] < 5) return true;  // offsets of +-2 would alias
+        too_few_cells = too_few_cells || (grid.periodic[k] && grid.dims[k] < 5);  // offsets of +-2 would alias
     }
     const auto shifts = box.shifts();
-    for (std::uint32_t i = 0; i < n; ++i) {
-        if (moved[i] < h) continue;
-        const double ri = r_build[i];
-        // Every partner that could have closed its gap lies within `reach`; cells two away cover
-        // everything closer than two cell sizes.
-        const double reach = ri + r_max + moved[i] + d_max + 2.0 * growth;
-        if (reach >= 2.0 * min_cell) return true;
-        const Vec3 xi = x_build[i];
-        Neighbour nb[125];
-        CellRange rows[125];
-        const int m = merge_rows(nb, neighbour_cells<2>(grid, grid.coords(xi), nb), rows);
-        for (int e = 0; e < m; ++e) {
-            const Vec3 s = shifts[rows[e].image];
-            for (std::uint32_t j = grid.cell_start[rows[e].first]; j < grid.cell_start[rows[e].last + 1]; ++j) {
-                if (j == i && rows[e].centre) continue;
-                const double dist = norm(x_build[j] + s - xi), rsum = ri + r_build[j];
-                // Listed pairs (gap below the skin at the build) are safe; one at the edge counts
-                // as left out.
-                if (dist < (rsum + skin) * (1.0 - 1e-12)) continue;
-                if (dist - rsum <= moved[i] + moved[j] + 2.0 * growth) return true;
+    // A particle is fast when its displacement |x_now - x_build| = sqrt(d2) reaches h. The square
+    // root is monotone and correctly rounded, so d2 below a hair under h^2 is slow for sure and
+    // only the others take it; the largest displacement is the root of the largest d2. A partner's
+    // displacement is taken where it is needed: the same bits as norm().
+    const double slow2 = (h * h) * (1.0 - 1e-12);
+    moved2.resize(n);
+    double d2_max = 0.0, r_max = 0.0;
+    std::atomic<bool> may_miss{false};
+#pragma omp parallel if (n >= kParallelMin)
+    {
+#pragma omp for schedule(static) reduction(max : d2_max, r_max)
+        for (std::size_t i = 0; i < n; ++i) {
+            moved2[i] = norm2(x_now[i] - x_build[i]);
+            d2_max = std::max(d2_max, moved2[i]);
+            r_max = std::max(r_max, r_build[i]);
+        }
+        // (The reduction's barrier: every thread sees d2_max, r_max and all of moved2.)
+        const double d_max = std::sqrt(d2_max);
+        // The usual test (no pair can have closed a gap of `skin`) answers when it can; periodic
+        // axes of too few cells for two-cell offsets make the test give up. Each thread checks the
+        // fast particles of its own range; any one of them that may touch a left-out partner
+        // answers for all (which thread finds it changes nothing).
+        const bool look = !(d_max < h) && !too_few_cells;
+        if (too_few_cells && !(d_max < h)) may_miss.store(true, std::memory_order_relaxed);
+#pragma omp for schedule(static)
+        for (std::size_t q = 0; q < (look ? n : 0); ++q) {
+            const auto i = static_cast<std::uint32_t>(q);
+            if (moved2[i] < slow2 || may_miss.load(std::memory_order_relaxed)) continue;
+            const double moved_i = std::sqrt(moved2[i]);
+            if (moved_i < h) continue;
+            const double ri = r_build[i];
+            // Every partner that could have closed its gap lies within `reach` of x_i: in the 27
+            // cells around its cell when reach is below a cell size, in the 125 below two.
+            const double reach = ri + r_max + moved_i + d_max + 2.0 * growth;
+            if (reach >= 2.0 * min_cell) {
+                may_miss.store(true, std::memory_order_relaxed);
+                continue;
             }
+            const Vec3 xi = x_build[i];
+            // Whether a left-out partner in the (2R + 1)^3 cells around i's may touch it now.
+            const auto closes = [&]<int R>() {
+                constexpr int kCells = (2 * R + 1) * (2 * R + 1) * (2 * R + 1);
+                Neighbour nb[kCells];
+                CellRange rows[kCells];
+                const int m = merge_rows(nb, neighbour_cells<R>(grid, grid.coords(xi), nb), rows);
+                for (int e = 0; e < m; ++e) {
+                    const Vec3 s = shifts[rows[e].image];
+                    for (std::uint32_t j = grid.cell_start[rows[e].first]; j < grid.cell_start[rows[e].last + 1]; ++j) {
+                        if (j == i && rows[e].centre) continue;
+                        const double dist = norm(x_build[j] + s - xi), rsum = ri + r_build[j];
+                        // Listed pairs (gap below the skin at the build) are safe; one at the edge
+                        // counts as left out.
+                        if (dist < (rsum + skin) * (1.0 - 1e-12)) continue;
+                        if (dist - rsum <= moved_i + std::sqrt(moved2[j]) + 2.0 * growth) return true;
+                    }
+                }
+                return false;
+            };
+            if (reach < min_cell ? closes.template operator()<1>() : closes.template operator()<2>())
+                may_miss.store(true, std::memory_order_relaxed);
         }
     }
-    return false;
+    return may_miss.load();
 }
 
 }  // namespace sdem

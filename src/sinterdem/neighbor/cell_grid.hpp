@@ -73,9 +73,9 @@ void transpose_pair_list(PairList& out);
 // with a few fast particles among slow neighbours (rattlers in a dense packing) the list lasts
 // up to twice as many steps as with the usual test, max displacement + growth > skin / 2.
 // Conservative: answers true whenever it cannot tell (a periodic axis of fewer than five cells, a
-// reach beyond two cells). `moved` is scratch space.
+// reach beyond two cells). `moved2` is scratch space (the squared displacements).
 bool pair_list_may_miss_contact(const CellGrid& grid, const PeriodicBox& box, std::span<const Vec3> x_build,
                                 std::span<const double> r_build, std::span<const Vec3> x_now, double growth,
-                                double skin, std::vector<double>& moved);
+                                double skin, std::vector<double>& moved2);
 
 }  // namespace sdem
