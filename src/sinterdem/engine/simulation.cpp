@@ -49,23 +49,35 @@ constexpr double kServoIntegralGain = kServoGain * kServoGain / 16.0;
 constexpr double kServoIntegralMax = 4e-3;
 constexpr double kServoMaxStep = 1e-3;
 
+// a[k] = a_before[order[k]], through a scratch array of the same type that keeps the old one for
+// the next array: no allocation and no zero-fill from one build to the next (both were about
+// half of the reordering, serial).
 template <class T>
-void permute(std::vector<T>& a, const std::vector<std::uint32_t>& order) {
-    std::vector<T> b(a.size());
+void permute(std::vector<T>& a, const std::vector<std::uint32_t>& order, std::vector<T>& scratch) {
     const std::size_t n = order.size();
+    scratch.resize(a.size());
+    T* const b = scratch.data();
+    const T* const from = a.data();
+    const std::uint32_t* const o = order.data();
 #pragma omp parallel for schedule(static) if (n >= kParallelMin)
-    for (std::size_t k = 0; k < n; ++k) b[k] = a[order[k]];
-    a.swap(b);
+    for (std::size_t k = 0; k < n; ++k) b[k] = from[o[k]];
+    a.swap(scratch);
 }
 
-// Permutes a dense particle x wall array.
+// The same for a dense particle x wall array.
 template <class T>
-void permute_rows(std::vector<T>& a, const std::vector<std::uint32_t>& order, std::size_t width) {
+void permute_rows(std::vector<T>& a, const std::vector<std::uint32_t>& order, std::size_t width,
+                  std::vector<T>& scratch) {
     if (width == 0) return;
-    std::vector<T> b(a.size());
-    for (std::size_t k = 0; k < order.size(); ++k)
-        for (std::size_t w = 0; w < width; ++w) b[k * width + w] = a[order[k] * width + w];
-    a.swap(b);
+    const std::size_t n = order.size();
+    scratch.resize(a.size());
+    T* const b = scratch.data();
+    const T* const from = a.data();
+    const std::uint32_t* const o = order.data();
+#pragma omp parallel for schedule(static) if (n >= kParallelMin)
+    for (std::size_t k = 0; k < n; ++k)
+        for (std::size_t w = 0; w < width; ++w) b[k * width + w] = from[std::size_t(o[k]) * width + w];
+    a.swap(scratch);
 }
 
 PairParameters make_params(const MaterialConfig& a, const MaterialConfig& b, const InteractionConfig& ic) {
@@ -444,27 +456,27 @@ void Simulation::rebuild() {
     grid_ = make_grid(box_, p_.x, 2.0 * max_r + skin_);
     const std::vector<std::uint32_t> order = sort_by_cell(grid_, p_.x);
 
-    permute(p_.id, order);
-    permute(p_.material, order);
-    permute(p_.x, order);
-    permute(p_.v, order);
-    permute(p_.w, order);
-    permute(p_.v_contact, order);
-    permute(p_.w_contact, order);
-    permute(p_.f, order);
-    permute(p_.t, order);
-    permute(p_.radius, order);
-    permute(p_.radius0, order);
-    permute(p_.mass, order);
-    permute(p_.mass_scale, order);
-    permute(p_.inv_mass, order);
-    permute(p_.inv_inertia, order);
-    permute_rows(wc_.tangential, order, nw);
-    permute_rows(wc_.force, order, nw);
-    permute_rows(wc_.normal_elastic, order, nw);
-    permute_rows(wc_.lever, order, nw);
-    permute_rows(wc_.normal, order, nw);
-    permute_rows(wc_.touching, order, nw);
+    permute(p_.id, order, reorder_.i64);
+    permute(p_.material, order, reorder_.i32);
+    permute(p_.x, order, reorder_.vec3);
+    permute(p_.v, order, reorder_.vec3);
+    permute(p_.w, order, reorder_.vec3);
+    permute(p_.v_contact, order, reorder_.vec3);
+    permute(p_.w_contact, order, reorder_.vec3);
+    permute(p_.f, order, reorder_.vec3);
+    permute(p_.t, order, reorder_.vec3);
+    permute(p_.radius, order, reorder_.real);
+    permute(p_.radius0, order, reorder_.real);
+    permute(p_.mass, order, reorder_.real);
+    permute(p_.mass_scale, order, reorder_.real);
+    permute(p_.inv_mass, order, reorder_.real);
+    permute(p_.inv_inertia, order, reorder_.real);
+    permute_rows(wc_.tangential, order, nw, reorder_.vec3_rows);
+    permute_rows(wc_.force, order, nw, reorder_.vec3_rows);
+    permute_rows(wc_.normal_elastic, order, nw, reorder_.real_rows);
+    permute_rows(wc_.lever, order, nw, reorder_.real_rows);
+    permute_rows(wc_.normal, order, nw, reorder_.vec3_rows);
+    permute_rows(wc_.touching, order, nw, reorder_.byte_rows);
 
     // The old list and its contacts stay until their history is carried over; the arrays of the
     // list before are reused, so only their growth is zero-filled.

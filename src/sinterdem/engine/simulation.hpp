@@ -254,6 +254,15 @@ private:
     PairList pairs_before_;  // the list before the last build, and its contacts (rebuild)
     PairContacts pc_before_;
     std::vector<double> moved_;  // scratch of the rebuild test
+    // Scratch of the rebuild's reordering, one array per element type and length (permute in
+    // simulation.cpp): the particles' and the particle x wall arrays'.
+    struct ReorderScratch {
+        std::vector<std::int64_t> i64;
+        std::vector<std::int32_t> i32;
+        std::vector<Vec3> vec3, vec3_rows;
+        std::vector<double> real, real_rows;
+        std::vector<std::uint8_t> byte_rows;
+    } reorder_;
     // Largest radius growth since the last build [m]; < 0: to be measured (after a restore).
     double growth_since_build_ = -1.0;
     std::vector<Vec3> torque_late_;  // torque on j of the late pairs (PairList::late), by pair

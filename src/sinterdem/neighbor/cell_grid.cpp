@@ -203,11 +203,22 @@ void build_pair_list(const CellGrid& grid, const PeriodicBox& box, std::span<con
         std::vector<std::uint8_t>& pi = images[t];
         pj.resize(8 * std::size_t(grid.cell_start[c1] - grid.cell_start[c0]));
         pi.resize(pj.size());
+        // The loops read and write through plain local pointers: the byte stores of the images
+        // could alias the vectors' own pointers and made every iteration load them again.
+        const std::uint32_t* const start = grid.cell_start.data();
+        const Vec3* const xs = x.data();
+        const double* const rs = radius.data();
+        std::uint32_t* const counts = out.begin.data();
+        std::uint32_t* kept_j = pj.data();
+        std::uint8_t* kept_image = pi.data();
+#if SDEM_LIST_AVX512
+        const double *const cx_ = px.data(), *const cy_ = py.data(), *const cz_ = pz.data(), *const cr_ = pr.data();
+#endif
         std::size_t used = 0;
         Neighbour nb[27];
         CellRange rows[27];
         for (std::size_t c = c0; c < c1; ++c) {
-            const std::uint32_t a = grid.cell_start[c], b = grid.cell_start[c + 1];
+            const std::uint32_t a = start[c], b = start[c + 1];
             if (a == b) continue;
             const int cz = static_cast<int>(c / (std::size_t(grid.dims[0]) * grid.dims[1]));
             const int cy = static_cast<int>(c / grid.dims[0] % grid.dims[1]);
@@ -216,21 +227,23 @@ void build_pair_list(const CellGrid& grid, const PeriodicBox& box, std::span<con
             // Room for every candidate of the cell's particles, so that each is written whether it
             // is kept or not (no unpredictable branch: about one in twelve is).
             std::size_t room = 0;
-            for (int e = 0; e < m; ++e) room += grid.cell_start[rows[e].last + 1] - grid.cell_start[rows[e].first];
+            for (int e = 0; e < m; ++e) room += start[rows[e].last + 1] - start[rows[e].first];
             // (+ 8: the vector test stores eight candidates at a time.)
             if (used + room * (b - a) + 8 > pj.size()) {
                 pj.resize(2 * (used + room * (b - a)) + 8);
                 pi.resize(pj.size());
+                kept_j = pj.data();
+                kept_image = pi.data();
             }
             for (std::uint32_t i = a; i < b; ++i) {
-                const Vec3 xi = x[i];
-                const double ri = radius[i];
+                const Vec3 xi = xs[i];
+                const double ri = rs[i];
                 const std::size_t before = used;
                 for (int e = 0; e < m; ++e) {
                     const Vec3 s = shifts[rows[e].image];
                     const std::uint8_t image = rows[e].image;
-                    const std::uint32_t end = grid.cell_start[rows[e].last + 1];
-                    std::uint32_t j0 = std::max(grid.cell_start[rows[e].first], i + 1);
+                    const std::uint32_t end = start[rows[e].last + 1];
+                    std::uint32_t j0 = std::max(start[rows[e].first], i + 1);
 #if SDEM_LIST_AVX512
                     // Eight candidates at a time, the same operations as the loop below; the kept
                     // ones stored in order by a compress.
@@ -240,28 +253,28 @@ void build_pair_list(const CellGrid& grid, const PeriodicBox& box, std::span<con
                     const __m256i lane = _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7);
                     for (; j0 < end; j0 += 8) {
                         const auto live = static_cast<__mmask8>(end - j0 >= 8 ? 0xFFu : (1u << (end - j0)) - 1u);
-                        const __m512d dx = _mm512_sub_pd(_mm512_add_pd(_mm512_maskz_loadu_pd(live, px.data() + j0), sx), qx);
-                        const __m512d dy = _mm512_sub_pd(_mm512_add_pd(_mm512_maskz_loadu_pd(live, py.data() + j0), sy), qy);
-                        const __m512d dz = _mm512_sub_pd(_mm512_add_pd(_mm512_maskz_loadu_pd(live, pz.data() + j0), sz), qz);
-                        const __m512d cut = _mm512_add_pd(_mm512_add_pd(qr, _mm512_maskz_loadu_pd(live, pr.data() + j0)), sk);
+                        const __m512d dx = _mm512_sub_pd(_mm512_add_pd(_mm512_maskz_loadu_pd(live, cx_ + j0), sx), qx);
+                        const __m512d dy = _mm512_sub_pd(_mm512_add_pd(_mm512_maskz_loadu_pd(live, cy_ + j0), sy), qy);
+                        const __m512d dz = _mm512_sub_pd(_mm512_add_pd(_mm512_maskz_loadu_pd(live, cz_ + j0), sz), qz);
+                        const __m512d cut = _mm512_add_pd(_mm512_add_pd(qr, _mm512_maskz_loadu_pd(live, cr_ + j0)), sk);
                         const __m512d d2 = _mm512_add_pd(_mm512_add_pd(_mm512_mul_pd(dx, dx), _mm512_mul_pd(dy, dy)),
                                                          _mm512_mul_pd(dz, dz));
                         const __mmask8 keep = _mm512_cmp_pd_mask(d2, _mm512_mul_pd(cut, cut), _CMP_LT_OQ) & live;
                         const __m256i js = _mm256_add_epi32(_mm256_set1_epi32(static_cast<int>(j0)), lane);
-                        _mm256_storeu_si256(reinterpret_cast<__m256i*>(pj.data() + used), _mm256_maskz_compress_epi32(keep, js));
-                        std::fill_n(pi.data() + used, 8, image);
+                        _mm256_storeu_si256(reinterpret_cast<__m256i*>(kept_j + used), _mm256_maskz_compress_epi32(keep, js));
+                        std::fill_n(kept_image + used, 8, image);
                         used += static_cast<std::size_t>(__builtin_popcount(keep));
                     }
 #endif
                     for (std::uint32_t j = j0; j < end; ++j) {
-                        const Vec3 d = x[j] + s - xi;
-                        const double cut = ri + radius[j] + skin;
-                        pj[used] = j;
-                        pi[used] = image;
+                        const Vec3 d = xs[j] + s - xi;
+                        const double cut = ri + rs[j] + skin;
+                        kept_j[used] = j;
+                        kept_image[used] = image;
                         used += norm2(d) < cut * cut;
                     }
                 }
-                out.begin[i + 1] = static_cast<std::uint32_t>(used - before);
+                counts[i + 1] = static_cast<std::uint32_t>(used - before);
             }
         }
         pj.resize(used);
