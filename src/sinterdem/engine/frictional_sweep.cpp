@@ -133,6 +133,17 @@ void sweep_frictional_pairs(const FrictionalSweep& s, FrictionalBatch& b, std::u
     for (int m = 0; m < kPeriodicImages; ++m) _mm256_store_pd(shift[m], load3(s.shift[m]));
     for (std::uint32_t k0 = k_begin; k0 < k_end; k0 += FrictionalBatch::kSize) {
         const int nb = static_cast<int>(std::min<std::uint32_t>(FrictionalBatch::kSize, k_end - k0));
+        // The next batch's partners, asked for a batch ahead: their rows (in the next layer, beyond
+        // what the hardware prefetcher follows) and their sums (for writing). 5-8 % a step on two
+        // threads, whose sweeps share the cache and memory below the cores' own (1 % slower on one).
+        for (std::uint32_t k = k0 + FrictionalBatch::kSize,
+                           e = std::min<std::uint32_t>(k_end, k0 + 2 * FrictionalBatch::kSize);
+             k < e; ++k) {
+            const char* row = reinterpret_cast<const char*>(&s.kin[s.partner[k]]);  // 96 bytes: two lines
+            __builtin_prefetch(row, 0, 3);
+            __builtin_prefetch(row + 64, 0, 3);
+            __builtin_prefetch(s.sums[s.partner[k]].v, 1, 3);
+        }
         std::uint32_t touch = 0;
         for (int g = 0; g * kLanes < nb; ++g) {
             const int l0 = g * kLanes, nv = std::min(kLanes, nb - l0);
