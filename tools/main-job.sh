@@ -11,7 +11,11 @@ CASE=${1:-examples/niAl_al2o3_hot_pressing.toml}
 OUT=results/$(basename "$CASE" .toml)-$(date +%Y%m%d-%H%M%S)
 # Passive waiting: two OpenMP threads on a machine that runs other work as well would otherwise
 # spin against each other; on an idle machine it costs little.
-export OMP_WAIT_POLICY=${OMP_WAIT_POLICY:-PASSIVE}
+# At a barrier a thread spins for a bounded time (GOMP_SPINCOUNT: some tens of microseconds), then
+# sleeps. The study's steps (about a millisecond each) pass several barriers: sleeping at every one
+# (OMP_WAIT_POLICY=PASSIVE) cost a sixth of the run in system calls, while a partner descheduled
+# on a shared machine is not spun on for long. Either variable set by the caller wins.
+if [ -z "${OMP_WAIT_POLICY:-}" ]; then export GOMP_SPINCOUNT=${GOMP_SPINCOUNT:-20000}; fi
 start=$(date +%s)
 ./build/sinterdem run "$CASE" --out "$OUT"
 ./build/sinterdem report "$OUT"
