@@ -49,25 +49,13 @@ constexpr double kServoIntegralGain = kServoGain * kServoGain / 16.0;
 constexpr double kServoIntegralMax = 4e-3;
 constexpr double kServoMaxStep = 1e-3;
 
-// a[k] = a_before[order[k]], through a scratch array of the same type that keeps the old one for
-// the next array: no allocation and no zero-fill from one build to the next (both were about
-// half of the reordering, serial).
+// a[k * width + w] = a_before[order[k] * width + w], w < width (1 for the particle arrays, the
+// number of walls for the dense particle x wall arrays), through a scratch array of the same type
+// that keeps the old one for the next array: no allocation and no zero-fill from one build to the
+// next (both were about half of the reordering, serial).
 template <class T>
-void permute(std::vector<T>& a, const std::vector<std::uint32_t>& order, std::vector<T>& scratch) {
-    const std::size_t n = order.size();
-    scratch.resize(a.size());
-    T* const b = scratch.data();
-    const T* const from = a.data();
-    const std::uint32_t* const o = order.data();
-#pragma omp parallel for schedule(static) if (n >= kParallelMin)
-    for (std::size_t k = 0; k < n; ++k) b[k] = from[o[k]];
-    a.swap(scratch);
-}
-
-// The same for a dense particle x wall array.
-template <class T>
-void permute_rows(std::vector<T>& a, const std::vector<std::uint32_t>& order, std::size_t width,
-                  std::vector<T>& scratch) {
+void permute(std::vector<T>& a, const std::vector<std::uint32_t>& order, std::vector<T>& scratch,
+             std::size_t width = 1) {
     if (width == 0) return;
     const std::size_t n = order.size();
     scratch.resize(a.size());
@@ -471,12 +459,12 @@ void Simulation::rebuild() {
     permute(p_.mass_scale, order, reorder_.real);
     permute(p_.inv_mass, order, reorder_.real);
     permute(p_.inv_inertia, order, reorder_.real);
-    permute_rows(wc_.tangential, order, nw, reorder_.vec3_rows);
-    permute_rows(wc_.force, order, nw, reorder_.vec3_rows);
-    permute_rows(wc_.normal_elastic, order, nw, reorder_.real_rows);
-    permute_rows(wc_.lever, order, nw, reorder_.real_rows);
-    permute_rows(wc_.normal, order, nw, reorder_.vec3_rows);
-    permute_rows(wc_.touching, order, nw, reorder_.byte_rows);
+    permute(wc_.tangential, order, reorder_.vec3_rows, nw);
+    permute(wc_.force, order, reorder_.vec3_rows, nw);
+    permute(wc_.normal_elastic, order, reorder_.real_rows, nw);
+    permute(wc_.lever, order, reorder_.real_rows, nw);
+    permute(wc_.normal, order, reorder_.vec3_rows, nw);
+    permute(wc_.touching, order, reorder_.byte_rows, nw);
 
     // The old list and its contacts stay until their history is carried over; the arrays of the
     // list before are reused, so only their growth is zero-filled.
@@ -544,9 +532,6 @@ inline Vec3 damped(const Vec3& f, const Vec3& v, double alpha) {
     return {damped(f.x, v.x, alpha), damped(f.y, v.y, alpha), damped(f.z, v.z, alpha)};
 }
 
-}  // namespace
-
-namespace {
 // Whether every pair is frictional (kFrictional is 0): an OR of the state bytes, which the compiler
 // vectorises (std::any_of, with its early exit, went byte by byte, about 1 % of a step at N = 20 000).
 bool all_frictional(std::span<const std::uint8_t> state) {
@@ -555,6 +540,7 @@ bool all_frictional(std::span<const std::uint8_t> state) {
     for (const std::uint8_t st : state) any |= st;
     return any == 0;
 }
+
 }  // namespace
 
 double Simulation::compute_forces(bool kick, double half_dt, bool keep_pair_forces) {
