@@ -373,7 +373,12 @@ TEST(CellGrid, RebuildTestNeverKeepsAListThatMissesAContact) {
     check_rebuild_test({"periodic xy", 900, {0, 0, 0}, {2.2e-3, 2.2e-3, 2.5e-3}, {true, true, false}, kR0, 0.2 * kR0},
                        13);
     // Enough particles for the test's threads (sdem::kParallelMin), at the same density.
-    check_rebuild_test({"periodic xyz, threaded", 2500, {0, 0, 0}, {3.1e-3, 3.1e-3, 3.5e-3}, {true, true, true}, kR0,
+    check_rebuild_test({"periodic xyz, threaded",
+                        2500,
+                        {0, 0, 0},
+                        {3.1e-3, 3.1e-3, 3.5e-3},
+                        {true, true, true},
+                        kR0,
                         0.3 * kR0},
                        14);
 }

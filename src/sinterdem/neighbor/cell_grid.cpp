@@ -212,7 +212,8 @@ void build_pair_list(const CellGrid& grid, const PeriodicBox& box, std::span<con
         std::uint32_t* kept_j = pj.data();
         std::uint8_t* kept_image = pi.data();
 #if SDEM_LIST_AVX512
-        const double *const cx_ = px.data(), *const cy_ = py.data(), *const cz_ = pz.data(), *const cr_ = pr.data();
+        const double *const column_x = px.data(), *const column_y = py.data(), *const column_z = pz.data(),
+                            *const column_r = pr.data();
 #endif
         std::size_t used = 0;
         Neighbour nb[27];
@@ -253,15 +254,20 @@ void build_pair_list(const CellGrid& grid, const PeriodicBox& box, std::span<con
                     const __m256i lane = _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7);
                     for (; j0 < end; j0 += 8) {
                         const auto live = static_cast<__mmask8>(end - j0 >= 8 ? 0xFFu : (1u << (end - j0)) - 1u);
-                        const __m512d dx = _mm512_sub_pd(_mm512_add_pd(_mm512_maskz_loadu_pd(live, cx_ + j0), sx), qx);
-                        const __m512d dy = _mm512_sub_pd(_mm512_add_pd(_mm512_maskz_loadu_pd(live, cy_ + j0), sy), qy);
-                        const __m512d dz = _mm512_sub_pd(_mm512_add_pd(_mm512_maskz_loadu_pd(live, cz_ + j0), sz), qz);
-                        const __m512d cut = _mm512_add_pd(_mm512_add_pd(qr, _mm512_maskz_loadu_pd(live, cr_ + j0)), sk);
+                        const __m512d dx =
+                            _mm512_sub_pd(_mm512_add_pd(_mm512_maskz_loadu_pd(live, column_x + j0), sx), qx);
+                        const __m512d dy =
+                            _mm512_sub_pd(_mm512_add_pd(_mm512_maskz_loadu_pd(live, column_y + j0), sy), qy);
+                        const __m512d dz =
+                            _mm512_sub_pd(_mm512_add_pd(_mm512_maskz_loadu_pd(live, column_z + j0), sz), qz);
+                        const __m512d cut =
+                            _mm512_add_pd(_mm512_add_pd(qr, _mm512_maskz_loadu_pd(live, column_r + j0)), sk);
                         const __m512d d2 = _mm512_add_pd(_mm512_add_pd(_mm512_mul_pd(dx, dx), _mm512_mul_pd(dy, dy)),
                                                          _mm512_mul_pd(dz, dz));
                         const __mmask8 keep = _mm512_cmp_pd_mask(d2, _mm512_mul_pd(cut, cut), _CMP_LT_OQ) & live;
                         const __m256i js = _mm256_add_epi32(_mm256_set1_epi32(static_cast<int>(j0)), lane);
-                        _mm256_storeu_si256(reinterpret_cast<__m256i*>(kept_j + used), _mm256_maskz_compress_epi32(keep, js));
+                        _mm256_storeu_si256(reinterpret_cast<__m256i*>(kept_j + used),
+                                            _mm256_maskz_compress_epi32(keep, js));
                         std::fill_n(kept_image + used, 8, image);
                         used += static_cast<std::size_t>(__builtin_popcount(keep));
                     }
@@ -339,7 +345,8 @@ bool pair_list_may_miss_contact(const CellGrid& grid, const PeriodicBox& box, st
     bool too_few_cells = false;
     for (int k = 0; k < 3; ++k) {
         min_cell = std::min(min_cell, grid.cell_size[k]);
-        too_few_cells = too_few_cells || (grid.periodic[k] && grid.dims[k] < 5);  // offsets of +-2 would alias
+        // Offsets of +-2 would alias along a periodic axis of fewer than five cells.
+        too_few_cells = too_few_cells || (grid.periodic[k] && grid.dims[k] < 5);
     }
     const auto shifts = box.shifts();
     // A particle is fast when its displacement |x_now - x_build| = sqrt(d2) reaches h. The square
@@ -389,7 +396,8 @@ bool pair_list_may_miss_contact(const CellGrid& grid, const PeriodicBox& box, st
                 const int m = merge_rows(nb, neighbour_cells<R>(grid, grid.coords(xi), nb), rows);
                 for (int e = 0; e < m; ++e) {
                     const Vec3 s = shifts[rows[e].image];
-                    for (std::uint32_t j = grid.cell_start[rows[e].first]; j < grid.cell_start[rows[e].last + 1]; ++j) {
+                    for (std::uint32_t j = grid.cell_start[rows[e].first];
+                         j < grid.cell_start[rows[e].last + 1]; ++j) {
                         if (j == i && rows[e].centre) continue;
                         const double dist = norm(x_build[j] + s - xi), rsum = ri + r_build[j];
                         // Listed pairs (gap below the skin at the build) are safe; one at the edge
