@@ -9,8 +9,6 @@ sinterdem_install_missing
 sinterdem_build build
 CASE=${1:-examples/niAl_al2o3_hot_pressing.toml}
 OUT=results/$(basename "$CASE" .toml)-$(date +%Y%m%d-%H%M%S)
-# Passive waiting: two OpenMP threads on a machine that runs other work as well would otherwise
-# spin against each other; on an idle machine it costs little.
 # At a barrier a thread spins for a bounded time (GOMP_SPINCOUNT: some tens of microseconds), then
 # sleeps. The study's steps (about a millisecond each) pass several barriers: sleeping at every one
 # (OMP_WAIT_POLICY=PASSIVE) cost a sixth of the run in system calls, while a partner descheduled

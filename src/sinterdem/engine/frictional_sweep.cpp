@@ -135,7 +135,7 @@ void sweep_frictional_pairs(const FrictionalSweep& s, FrictionalBatch& b, std::u
         const int nb = static_cast<int>(std::min<std::uint32_t>(FrictionalBatch::kSize, k_end - k0));
         // The next batch's partners, asked for a batch ahead: their rows (in the next layer, beyond
         // what the hardware prefetcher follows) and their sums (for writing). 5-8 % a step on two
-        // threads, whose sweeps share the cache and memory below the cores' own (1 % slower on one).
+        // threads, whose sweeps share the cache and memory below the cores' own; none lost on one.
         for (std::uint32_t k = k0 + FrictionalBatch::kSize,
                            e = std::min<std::uint32_t>(k_end, k0 + 2 * FrictionalBatch::kSize);
              k < e; ++k) {
