@@ -1,0 +1,495 @@
+// The force pass: Simulation::compute_forces (docs/design.md, "One step", item 4).
+#include "sinterdem/engine/simulation.hpp"
+
+#include <algorithm>
+#include <atomic>
+#include <bit>
+#include <thread>
+
+#include <omp.h>
+
+#include "sinterdem/core/parallel.hpp"
+#include <cmath>
+#include <limits>
+#include <numeric>
+
+#include <fmt/format.h>
+
+#include "sinterdem/contact/frictional_batch.hpp"
+#include "sinterdem/contact/hertz_mindlin.hpp"
+#include "sinterdem/contact/restitution.hpp"
+#include "sinterdem/contact/sintering.hpp"
+#include "sinterdem/core/constants.hpp"
+#include "sinterdem/core/deterministic_sum.hpp"
+#include "sinterdem/core/error.hpp"
+#include "sinterdem/engine/frictional_sweep.hpp"
+#include "sinterdem/engine/local_damping.hpp"
+
+namespace sdem {
+
+namespace {
+
+// Whether every pair is frictional (kFrictional is 0): an OR of the state bytes, which the compiler
+// vectorises (std::any_of, with its early exit, went byte by byte, about 1 % of a step at N = 20 000).
+bool all_frictional(std::span<const std::uint8_t> state) {
+    static_assert(kFrictional == 0);
+    std::uint8_t any = 0;
+    for (const std::uint8_t st : state) any |= st;
+    return any == 0;
+}
+
+}  // namespace
+
+double Simulation::compute_forces(bool kick, double half_dt, bool keep_pair_forces) {
+    const std::size_t n = p_.size(), nw = walls_.size();
+    const double dt = last_dt_;
+    const Vec3* x = p_.x.data();
+    const Vec3* v = p_.v_contact.data();
+    const Vec3* w = p_.w_contact.data();
+    const double* rad = p_.radius.data();
+    const double* inv_m = p_.inv_mass.data();
+    const std::int32_t* mat = p_.material.data();
+    const std::uint32_t* begin = pairs_.begin.data();
+    const std::uint32_t* partner = pairs_.partner.data();
+    const std::uint32_t* owner = pairs_.owner.data();
+    const std::uint8_t* image = pairs_.image.data();
+    const Vec3* shift = shifts_.data();
+    const PairParameters* params = pair_params_.data();
+    const int nm = nm_;
+    // The constants of the neck laws per pair of materials follow s D_eff and s, which change with
+    // the temperature (update_temperature) and are also restored from a checkpoint.
+    for (std::size_t k = 0; k < sintering_.size(); ++k)
+        if (sintering_[k] && (neck_laws_[k].d_eff != d_eff_[k] || neck_laws_[k].activation != activation_[k]))
+            neck_laws_[k] = make_neck_law(*sintering_[k], d_eff_[k], activation_[k]);
+    const NeckLaw* neck_law = neck_laws_.data();
+
+    // Pass 1: pair contacts, layer by layer (the z-layers of the cell grid, PairList::layer_begin).
+    // A pair listed at i in layer s has j in layer s or s + 1 (the late pairs across a periodic z
+    // boundary excepted), so one thread sweeps a whole layer in pair order and adds each contact's
+    // force to i and to j at once. Even layers go first; an odd layer starts once both even layers
+    // around it are done. No two threads then write the same particle, and every particle's sum
+    // has one order (its even layer's sweep, then the odd one's, then its late pairs in pass 2),
+    // whatever the number of threads. Frictional contacts are gathered into batches for the
+    // vectorised law; necks and bonds are evaluated one by one in the same sweep.
+    const std::uint32_t* layer = pairs_.layer_begin.data();
+    const std::size_t layers = pairs_.layer_begin.empty() ? 0 : pairs_.layer_begin.size() - 1;
+    ForceRow* sums = force_rows_.data();
+    Vec3* torque_late = torque_late_.data();
+    std::vector<std::atomic<std::uint32_t>> layer_done(layers);
+    // Which layers a thread has taken, for pass 1 and for pass 2 (see the sweep order below).
+    std::vector<std::atomic<std::uint8_t>> layer_taken(layers), layer_taken_pass2(layers);
+    const auto take = [](std::atomic<std::uint8_t>& flag) {
+        return flag.load(std::memory_order_relaxed) == 0 && flag.exchange(1, std::memory_order_acq_rel) == 0;
+    };
+    // The pair arrays the pass touches every step, as plain pointers: a byte store through
+    // pc_.touching could otherwise alias every vector's own pointers and force their reload.
+    std::uint8_t* const pc_touching = pc_.touching.data();
+    std::uint8_t* const pc_state = pc_.state.data();
+    Vec3* const pc_tangential = pc_.tangential.data();
+    Vec3* const pc_force = pc_.force.data();
+    double* const pc_elastic = pc_.normal_elastic.data();
+    const std::uint8_t* const active = sintering_active_.data();
+    const bool uniform_params = uniform_pair_params_;
+    // Layers whose pairs are all frictional can take the vector sweep (frictional_sweep.hpp), when
+    // no pair of materials sinters at this temperature.
+    const bool vector_sweep = frictional_sweep_available() &&
+                       std::none_of(sintering_active_.begin(), sintering_active_.end(), [](std::uint8_t a) { return a != 0; });
+    KinematicRow* const kin = kin_.data();
+    // The rows are fresh when advance() has just written them and nothing has moved the particles
+    // or changed their radii since; they serve one pass.
+    const bool refresh_kin = vector_sweep && !kin_fresh_;
+    kin_fresh_ = false;
+    // The velocities at the contact time are in the rows alone after a drift for the sweep; the
+    // arrays are needed to fill the rows again, by the walls and by the pair-by-pair path.
+    if (contact_velocities_in_rows_ && (refresh_kin || nw > 0 || !vector_sweep || !all_frictional(pc_.state)))
+        sync_contact_velocities();
+    FrictionalSweep frictional{kin, mat, params, nm, uniform_params, owner, partner, image, shift,
+                               pc_touching, pc_tangential, pc_force, pc_elastic, keep_pair_forces, sums, torque_late};
+    double z = 0.0;
+    // Each thread has its own copies of the pointers (firstprivate): shared ones would be read
+    // through the outlined region's argument block after every store.
+#pragma omp parallel if (n >= kParallelMin)                                                                  \
+    firstprivate(x, v, w, rad, inv_m, mat, begin, partner, owner, image, shift, params, nm, neck_law, layer, layers, sums, \
+                     torque_late, pc_touching, pc_state, pc_tangential, pc_force, pc_elastic, active, uniform_params, dt, \
+                     vector_sweep, frictional, kin, refresh_kin)
+    {
+        // Adds a contact's force F on i (and -F on j) and its torques; a late pair keeps j's torque
+        // for pass 2 (its force is the pair's).
+        auto apply = [&](std::uint32_t k, std::uint32_t i, std::uint32_t j, bool late, const Vec3& fk, const Vec3& ti,
+                         const Vec3& tj) {
+            sums[i].add(fk, ti);
+            if (late) {
+                torque_late[k] = tj;
+                return;
+            }
+            sums[j].add_reaction(fk, tj);
+        };
+        FrictionalBatch batch;
+        std::uint32_t batch_pair[FrictionalBatch::kSize], batch_owner[FrictionalBatch::kSize];
+        std::uint32_t late_from = 0;  // partners from here on are late in the current layer
+        // When every pair of materials has the same parameters (one material, say) the batch's
+        // parameter lanes are filled once here and never copied per contact.
+        if (uniform_params) {
+            std::fill_n(batch.e_star, FrictionalBatch::kSize, params[0].e_star);
+            std::fill_n(batch.g_star, FrictionalBatch::kSize, params[0].g_star);
+            std::fill_n(batch.friction, FrictionalBatch::kSize, params[0].friction);
+            std::fill_n(batch.damping_ratio, FrictionalBatch::kSize, params[0].damping_ratio);
+        }
+        int count = 0;  // the batch's fill, kept in a register while it is gathered
+        auto flush = [&] {
+            batch.count = count;
+            evaluate_frictional_batch(batch, dt);
+            for (int l = 0; l < count; ++l) {
+                const std::uint32_t k = batch_pair[l], j = partner[k];
+                const Vec3 fk{batch.fx[l], batch.fy[l], batch.fz[l]};
+                pc_force[k] = fk;
+                pc_tangential[k] = {batch.hx[l], batch.hy[l], batch.hz[l]};
+                pc_elastic[k] = batch.fe[l];  // (normal_sintering: 0 in this regime, never set)
+                apply(k, batch_owner[l], j, j >= late_from, fk, {batch.tix[l], batch.tiy[l], batch.tiz[l]},
+                      {batch.tjx[l], batch.tjy[l], batch.tjz[l]});
+            }
+            count = 0;
+        };
+        // Each thread sweeps a contiguous block of layers holding about its share of the pairs
+        // (pass 2 then takes the same block's particles, which it finds in its cache): its even
+        // layers, then its odd ones, those next to another thread's block last, as they may wait
+        // for it.
+        const auto threads = static_cast<std::size_t>(omp_get_num_threads());
+        const auto me = static_cast<std::size_t>(omp_get_thread_num());
+        if (refresh_kin) {  // every thread's sweep may read any particle's row
+#pragma omp for schedule(static)
+            for (std::size_t i = 0; i < n; ++i) kin[i] = kinematic_row(x[i], rad[i], v[i], inv_m[i], w[i]);
+        }
+        // The blocks hold equal numbers of pairs, not of particles: the first layer also owns the
+        // pairs across the periodic z boundary, the last none beyond itself, which left the
+        // first block about a tenth more work.
+        const std::uint64_t pair_total = begin[n];
+        const auto block_edge = [&](std::size_t part) {  // the first layer of the part-th block
+            if (part >= threads) return layers;
+            const auto target = static_cast<std::uint32_t>(pair_total * part / threads);
+            std::size_t q = 0;
+            while (q < layers && begin[layer[q]] < target) ++q;
+            return q;
+        };
+        // After its own layers of a parity, a thread takes those of that parity left in the other
+        // blocks, each block from its far end (its own thread works from the near end): a thread
+        // that runs slower (its processor shared with other work) leaves layers to the others.
+        // Which thread sweeps a layer changes no sum: every layer is swept in pair order, and an
+        // odd layer only after the even layers on either side.
+        std::vector<std::size_t> sweep;
+        for (const std::size_t parity : {0, 1})
+            for (std::size_t d = 0; d < threads; ++d) {
+                const std::size_t part = (me + d) % threads;
+                const std::size_t c0 = block_edge(part), c1 = std::max(c0, block_edge(part + 1));
+                if (part != me) {
+                    for (std::size_t q = c1; q-- > c0;)
+                        if (q % 2 == parity) sweep.push_back(q);
+                } else if (parity == 0) {
+                    for (std::size_t q = c0; q < c1; ++q)
+                        if (q % 2 == 0) sweep.push_back(q);
+                } else {
+                    for (const bool edge : {false, true})
+                        for (std::size_t q = c0; q < c1; ++q)
+                            if (q % 2 == 1 && (q == c0 || q + 1 == c1) == edge) sweep.push_back(q);
+                }
+            }
+        const auto wait_for = [&](std::size_t e) {  // until layer e is swept
+            for (int spins = 0; layer_done[e].load(std::memory_order_acquire) == 0; ++spins)
+                spins < 4096 ? spin_pause() : std::this_thread::yield();
+        };
+        for (const std::size_t s : sweep) {
+            if (!take(layer_taken[s])) continue;
+            // Wait for the even layers that write into this one and that this one writes into (the
+            // sums start at zero: pass 2 leaves them so).
+            if (s % 2 == 1)
+                for (const std::size_t e : {s - 1, s + 1})
+                    if (e < layers) wait_for(e);
+            late_from = layer[std::min(s + 2, layers)];
+            const std::uint32_t k_begin = begin[layer[s]], k_end = begin[layer[s + 1]];
+            if (vector_sweep) {
+                if (all_frictional({pc_state + k_begin, pc_state + k_end})) {
+                    sweep_frictional_pairs(frictional, batch, k_begin, k_end, late_from, dt);
+                    layer_done[s].store(1, std::memory_order_release);
+                    continue;
+                }
+            }
+            // One loop over the layer's pairs, the owner's data read for each (from L1): a loop per
+            // particle over its three or four pairs ends unpredictably, which cost more.
+            for (std::uint32_t k = k_begin; k < k_end; ++k) {
+                const std::uint32_t i = owner[k];
+                const Vec3 xi = x[i], vi = v[i], wi = w[i];
+                const double ri = rad[i], inv_mi = inv_m[i];
+                const PairParameters* row = params + std::size_t(mat[i]) * nm;
+                const std::uint32_t j = partner[k];
+                const Vec3 d = x[j] + shift[image[k]] - xi;
+                const double rj = rad[j], rsum = ri + rj;
+                const double dist2 = norm2(d);
+                const std::uint8_t previous = pc_state[k];
+                const std::size_t pair = std::size_t(mat[i]) * nm + mat[j];
+                const PairParameters& pp = row[mat[j]];
+                if (previous == kFrictional && !active[pair]) {
+                    // Written into the next slot of the batch whether it touches or not, and kept
+                    // only if it does: no unpredictable branch on contact. The history of a pair
+                    // that did not touch at the last step is zero, whatever its slot holds.
+                    // (A NaN distance counts as a contact, so that its force names the fault.)
+                    const bool touch = !(dist2 >= rsum * rsum), had = pc_touching[k] != 0;
+                    pc_touching[k] = touch;
+                    const int l = count;
+                    batch_pair[l] = k;
+                    batch_owner[l] = i;
+                    batch.dx[l] = d.x;
+                    batch.dy[l] = d.y;
+                    batch.dz[l] = d.z;
+                    batch.dist2[l] = dist2;
+                    batch.ri[l] = ri;
+                    batch.rj[l] = rj;
+                    const Vec3 dv = v[j] - vi;
+                    batch.dvx[l] = dv.x;
+                    batch.dvy[l] = dv.y;
+                    batch.dvz[l] = dv.z;
+                    batch.wix[l] = wi.x;
+                    batch.wiy[l] = wi.y;
+                    batch.wiz[l] = wi.z;
+                    batch.wjx[l] = w[j].x;
+                    batch.wjy[l] = w[j].y;
+                    batch.wjz[l] = w[j].z;
+                    batch.inv_mi[l] = inv_mi;
+                    batch.inv_mj[l] = inv_m[j];
+                    if (!uniform_params) {
+                        batch.e_star[l] = pp.e_star;
+                        batch.g_star[l] = pp.g_star;
+                        batch.friction[l] = pp.friction;
+                        batch.damping_ratio[l] = pp.damping_ratio;
+                    }
+                    // The history, or +0 without a branch (whether the pair touched is as good
+                    // as random from one pair to the next): the bits masked, so the value is
+                    // kept exactly.
+                    const std::uint64_t keep = had ? ~std::uint64_t{0} : 0;
+                    const Vec3& h = pc_tangential[k];
+                    batch.hx[l] = std::bit_cast<double>(std::bit_cast<std::uint64_t>(h.x) & keep);
+                    batch.hy[l] = std::bit_cast<double>(std::bit_cast<std::uint64_t>(h.y) & keep);
+                    batch.hz[l] = std::bit_cast<double>(std::bit_cast<std::uint64_t>(h.z) & keep);
+                    count = l + touch;
+                    if (count == FrictionalBatch::kSize) flush();
+                    continue;
+                }
+                // A bond holds beyond contact (it carries tension); a frictional contact ends there.
+                if (dist2 >= rsum * rsum && previous == kFrictional) {
+                    pc_touching[k] = 0;
+                    continue;
+                }
+                const double dist = std::sqrt(dist2);
+                const double inv_dist = 1.0 / dist;
+                const Vec3 nrm = inv_dist * d;
+                const double u = rsum - dist;
+                // Contact point on the radical plane of the two spheres.
+                const double di = std::clamp(0.5 * (dist + (ri * ri - rj * rj) * inv_dist), 0.0, dist);
+                const double dj = dist - di;
+                const Vec3 vrel = v[j] - vi - cross(di * wi + dj * w[j], nrm);
+                const double vn = dot(vrel, nrm);
+                const Vec3 vt = vrel - vn * nrm;
+                const double inv_rsum = 1.0 / rsum;
+                const double r_star = ri * rj * inv_rsum;
+                const double m_star = 1.0 / (inv_mi + inv_m[j]);
+                Vec3& hist = pc_tangential[k];
+                rotate_history_into_plane(hist, nrm);
+                // Regime: a touching pair sinters while the pair is above its onset; a sintered
+                // pair below the onset is a cohesive bond.
+                std::uint8_t state = previous;
+                if (active[pair]) {
+                    state = kNeck;
+                } else if (state == kNeck) {
+                    state = kBond;
+                }
+                // The shear state carries over (docs/sintering.md, "Activation"): a neck starts from
+                // the frictional contact's spring force k_t xi (Mindlin, k_t = 8 G* sqrt(R* u); zero
+                // if the pair did not touch at the last step), and the histories of necks and bonds
+                // are both the tangential force of the same shear spring.
+                if (state != previous && previous == kFrictional)
+                    hist = pc_touching[k] ? (8.0 * pp.g_star * std::sqrt(r_star * std::max(u, 0.0))) * hist : Vec3{};
+                double fn_total = 0.0, fn_elastic = 0.0, fn_sintering = 0.0;
+                Vec3 ft;
+                if (state == kNeck) {
+                    const SinteringConfig& sc = *sintering_[pair];
+                    const NeckLaw& law = neck_law[pair];
+                    const double d_eff = law.d_eff;
+                    const double r_min = std::min(ri, rj);
+                    const NeckPair np{pp.e_star, r_star, driving_force_radius_of(sc, r_star, r_min),
+                                      r_min,     d_eff,  sc.neck_elasticity};
+                    const NeckState old{pc_.viscous_overlap[k] * rsum, pc_.neck_radius[k] * rsum,
+                                        pc_.equilibrium[k] != 0};
+                    const NeckStep step = advance_neck(law, np, u, dt, old);
+                    // A neck that did not flow or grow keeps its stored u_v and a to the bit (the
+                    // round trip through r_i + r_j would move them by an ulp).
+                    if (step.state.viscous_overlap != old.viscous_overlap)
+                        pc_.viscous_overlap[k] = step.state.viscous_overlap * inv_rsum;
+                    if (step.state.neck_radius != old.neck_radius)
+                        pc_.neck_radius[k] = step.state.neck_radius * inv_rsum;
+                    pc_.equilibrium[k] = step.state.equilibrium;
+                    // Numerical dashpot on the spring branch only (design B.2): c_n (du/dt - du_v/dt).
+                    const double c_n = 2.0 * pp.damping_ratio * std::sqrt(m_star * step.stiffness);
+                    fn_elastic = step.force.maxwell;
+                    fn_sintering = step.force.sintering;
+                    fn_total = step.force.total + c_n * (-vn - step.viscous_rate);
+                    const double a = step.state.neck_radius;
+                    const double ue = u - step.state.viscous_overlap;
+                    ft = neck_tangential_force(
+                        neck_tangential_stiffness(sc.neck_elasticity, pp.g_star, r_star, a, ue),
+                        viscous_tangential_coefficient(law, sc.tangential_viscosity_ratio, a, r_star), vt, dt,
+                        hist);
+                } else {
+                    // A bond (a frictional pair never gets here: it goes to the batch): the springs of
+                    // its neck's elastic model, with dashpots 2 zeta sqrt(m* k) on both.
+                    const NeckElasticity model = sintering_[pair]->neck_elasticity;
+                    const double a = pc_.neck_radius[k] * rsum;
+                    const double ue = u - pc_.viscous_overlap[k] * rsum;
+                    const NeckSpring bn = neck_normal_spring(model, pp.e_star, r_star, a, ue);
+                    const double c_n = 2.0 * pp.damping_ratio * std::sqrt(m_star * bn.stiffness);
+                    fn_elastic = bn.force;
+                    fn_total = bn.force - c_n * vn;
+                    const double k_t = neck_tangential_stiffness(model, pp.g_star, r_star, a, ue);
+                    ft = bonded_tangential_force(k_t, vt, dt, hist) +
+                         (2.0 * pp.damping_ratio * std::sqrt(m_star * k_t)) * vt;
+                }
+                const Vec3 nxf = cross(nrm, ft);
+                const Vec3 fk = ft - fn_total * nrm;
+                pc_force[k] = fk;
+                pc_elastic[k] = fn_elastic;
+                pc_.normal_sintering[k] = fn_sintering;
+                pc_state[k] = state;
+                pc_touching[k] = 1;
+                apply(k, i, j, j >= late_from, fk, di * nxf, dj * nxf);
+            }
+            if (count > 0) flush();
+            layer_done[s].store(1, std::memory_order_release);
+        }
+        // Pass 2: each particle adds its late pairs, then its walls, then gravity; with `kick`, the
+        // second half kick. The particles of a layer are complete once the layer and the one
+        // before it are swept (and, for the last layer, the first, which holds the late pairs), so
+        // a thread goes on to them without waiting for the whole of pass 1.
+        const std::uint32_t* lb = pairs_.late_begin.data();
+        const std::uint32_t* lp = pairs_.late.data();
+        const Vec3 g = gravity_;
+        const bool gravity = g.x != 0.0 || g.y != 0.0 || g.z != 0.0;
+        const double alpha = case_.simulation.local_damping;
+        // Each thread takes the particles of its own block of layers, which it has just swept (in
+        // its cache), then layers left in the other blocks, from their far ends.
+        std::vector<std::size_t> chunks;  // layers; with no layers, chunk 0 is every particle
+        if (layers == 0 && me == 0) chunks.push_back(0);
+        for (std::size_t d = 0; d < threads && layers > 0; ++d) {
+            const std::size_t part = (me + d) % threads;
+            const std::size_t c0 = block_edge(part), c1 = std::max(c0, block_edge(part + 1));
+            if (part == me) {
+                for (std::size_t q = c0; q < c1; ++q) chunks.push_back(q);
+            } else {
+                for (std::size_t q = c1; q-- > c0;) chunks.push_back(q);
+            }
+        }
+        double zt = 0.0;
+        for (const std::size_t q : chunks) {
+            if (layers > 0 && !take(layer_taken_pass2[q])) continue;
+            if (layers > 0) {
+                wait_for(q);
+                if (q > 0) wait_for(q - 1);
+                if (q + 1 == layers) wait_for(0);
+            }
+            const std::size_t p0 = layers > 0 ? layer[q] : 0, p1 = layers > 0 ? layer[q + 1] : n;
+            for (std::size_t i = p0; i < p1; ++i) {
+                Vec3 fi = sums[i].force(), ti = sums[i].torque();
+                sums[i] = ForceRow{};  // for the next pass, while the row is in the cache
+                for (std::uint32_t s = lb[i]; s < lb[i + 1]; ++s) {
+                    const std::uint32_t k = lp[s];
+                    // A pair that let go keeps its last force in its slot until the next build.
+                    if (!pc_touching[k]) continue;
+                    fi -= pc_force[k];
+                    ti += torque_late[k];
+                }
+                for (std::size_t wl = 0; wl < nw; ++wl) {
+                    const std::size_t c = i * nw + wl;
+                    const Wall& wall = walls_[wl];
+                    const WallContactGeometry geo = wall_contact(wall, x[i], rad[i]);
+                    if (geo.overlap <= 0.0) {
+                        wc_.touching[c] = 0;
+                        wc_.tangential[c] = Vec3{};
+                        wc_.force[c] = Vec3{};
+                        wc_.normal_elastic[c] = 0.0;
+                        continue;
+                    }
+                    const double lever = std::max(geo.lever, 0.0);
+                    const Vec3 vrel = geo.surface_velocity - v[i] - cross(lever * w[i], geo.n);
+                    const double vn = dot(vrel, geo.n);
+                    const Vec3 vt = vrel - vn * geo.n;
+                    const double m_star = 1.0 / inv_m[i];
+                    const PairParameters& pp = wall_params_[std::size_t(mat[i]) * nw + wl];
+                    const NormalForce fn = kelvin_voigt_normal(pp, rad[i], m_star, geo.overlap, -vn);
+                    Vec3& hist = wc_.tangential[c];
+                    rotate_history_into_plane(hist, geo.n);
+                    const Vec3 ft = mindlin_coulomb_tangential(pp, rad[i], m_star, geo.overlap, fn.total, vt, dt, hist);
+                    const Vec3 fw = ft - fn.total * geo.n;
+                    fi += fw;
+                    ti += lever * cross(geo.n, ft);
+                    wc_.force[c] = fw;
+                    wc_.normal_elastic[c] = fn.elastic;
+                    wc_.lever[c] = lever;
+                    wc_.normal[c] = geo.n;
+                    wc_.touching[c] = 1;
+                }
+                if (gravity) fi += p_.mass[i] * g;
+                p_.f[i] = fi;
+                p_.t[i] = ti;
+                if (!kick) continue;
+                const Vec3 vi = p_.v[i] + (half_dt * p_.inv_mass[i]) * damped(fi, p_.v[i], alpha);
+                const Vec3 wi = p_.w[i] + (half_dt * p_.inv_inertia[i]) * damped(ti, p_.w[i], alpha);
+                p_.v[i] = vi;
+                p_.w[i] = wi;
+                zt += (((vi.x + vi.y) + (vi.z + wi.x)) + (wi.y + wi.z)) * 0.0;
+            }
+        }
+        // Exactly 0 unless a velocity is not finite, whatever the order of the threads' sums.
+#pragma omp atomic
+        z += zt;
+    }
+
+    // Wall reactions (deterministic sums over particles).
+    for (std::size_t wl = 0; wl < nw; ++wl) {
+        struct Acc {
+            Vec3 force{};
+            double normal = 0.0, stiffness = 0.0, damping = 0.0, mass = 0.0;
+            int contacts = 0;
+            Acc& operator+=(const Acc& o) {
+                force += o.force;
+                normal += o.normal;
+                stiffness += o.stiffness;
+                damping += o.damping;
+                mass += o.mass;
+                contacts += o.contacts;
+                return *this;
+            }
+        };
+        Wall& wall = walls_[wl];
+        const std::size_t nwl = nw;
+        const Acc a = deterministic_sum<Acc>(n, [&](std::size_t i) {
+            const std::size_t c = i * nwl + wl;
+            Acc r;
+            if (!wc_.touching[c]) return r;
+            r.force = -wc_.force[c];
+            r.normal = -dot(wc_.force[c], wc_.normal[c]);
+            const double u = rad[i] - wc_.lever[c];
+            const PairParameters& pp = wall_params_[std::size_t(mat[i]) * nwl + wl];
+            r.stiffness = hertz_stiffness(pp.e_star, rad[i], std::max(u, 0.0));
+            r.mass = 1.0 / inv_m[i];
+            r.damping = 2.0 * pp.damping_ratio * std::sqrt(r.mass * r.stiffness);
+            r.contacts = 1;
+            return r;
+        });
+        wall.force = a.force;
+        wall.normal_force = a.normal;
+        wall.stiffness = a.stiffness;
+        wall.damping = a.damping;
+        wall.contact_mass = a.mass;
+        wall.contacts = a.contacts;
+    }
+    return z;
+}
+
+}  // namespace sdem
