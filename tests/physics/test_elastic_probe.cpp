@@ -4,7 +4,10 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
+#include <memory>
 #include <string>
+#include <vector>
 
 #include "sinterdem/analysis/elastic_probe.hpp"
 #include "sinterdem/analysis/stress.hpp"
@@ -17,6 +20,12 @@
 namespace {
 
 using sdem::Vec3;
+
+std::string fmt9(double v) {
+    char b[32];
+    std::snprintf(b, sizeof b, "%.9g", v);
+    return b;
+}
 
 constexpr double kRadius = 1e-5, kYoung = 1e9, kPoisson = 0.3;
 constexpr int kSide = 3;
@@ -199,6 +208,233 @@ INSTANTIATE_TEST_SUITE_P(ElasticProbe, BondedLattice,
                                                                                                : "Hertz");
                          });
 
+// --- Periodic bonded lattices against the closed form ------------------------------------------
+//
+// Every nearest-neighbour pair at distance d is a bond with a normal spring k_n and a shear spring
+// k_t (the disc neck: k_n = 2 E* a, k_t = 8 G* a, docs/sintering.md "One elastic neck"); there is
+// no rolling or twisting resistance. Under a homogeneous symmetric strain eps the bond along n has
+// the relative displacement d eps n: the normal spring sees d n.eps.n, the shear spring the
+// tangential part d (eps n - (n.eps.n) n) (the contact kinematics are objective: a rigid rotation
+// of the pair loads neither). The affine state is an equilibrium with no particle rotation in a
+// lattice where every particle is a centre of symmetry and the bonds' fabric sum n (x) n is
+// isotropic (simple cubic, FCC): the forces of the bonds along n and -n cancel, and the torque on a
+// particle, (d/2) sum n x F_t = (d/2) k_t d sum n x (eps n) = (k_t d^2 / 2) e_ilj eps_jk sum n_l n_k,
+// is the contraction of a symmetric eps with an isotropic fabric: 0. The energy is convex in the
+// rotations (a uniform rotation t adds d t x n to the bonds' shear with the opposite sign for
+// orthogonal bonds), so t = 0 is the minimum; a chequerboard of opposite rotations (gears) costs
+// nothing and couples to no strain. The energy density is then
+//   W = 1/(2V) sum_bonds d^2 [k_n (n.eps.n)^2 + k_t (|eps n|^2 - (n.eps.n)^2)],
+// and C_ijkl its second derivatives. Simple cubic (V = d^3 per particle, bonds x, y, z):
+//   C11 = k_n/d,  C12 = 0,  C44 = k_t/(2d)
+// (under eps_xy = g the x and y bonds each shear by d g, with torques of opposite sign). FCC (V =
+// d^3/sqrt(2) per particle, six bonds <110>/sqrt(2) per particle):
+//   C11 = sqrt(2) (k_n + k_t)/d,  C12 = (k_n - k_t)/(sqrt(2) d),  C44 = (k_n + k_t)/(sqrt(2) d)
+// (k_t = 0 gives the Cauchy relation C12 = C44 of central forces). The probe's axial and lateral
+// strains along the cube axes give C33 = C11, C13 = C12, C11 + C12, and the uniaxial E and
+// nu = C12/(C11 + C12) = (k_n - k_t)/(3 k_n + k_t) for FCC. C44 is the response to the pure shear
+// diag(g, -g, 0) of a lattice turned by 45 degrees about z (its x axis along the cube's [110]): in
+// the cube's axes that is eps_xy = g, so sigma = 2 C44 g diag(1, -1, 0).
+//
+// The engine's box is fixed; a strained state is a new simulation of the case with the box
+// stretched by (1 + g_kk), given the saved state of the reference (a checkpoint) and mapped with
+// strain_affinely. The reference is all but stress-free (the bonds are cooled to a leftover elastic
+// overlap of 1e-3 of the probe's displacement), so no pre-stress term enters.
+
+constexpr double kExpansion = 1e-5, kBondTemperature = 301.0;
+
+struct LatticeCell {
+    Vec3 size;                // the periodic cell [m]
+    std::vector<Vec3> basis;  // fractional positions in it
+    int count[3];             // cells along x, y, z
+};
+
+// The four lattices at nearest-neighbour distance d; boxes at least 2.8 d wide.
+LatticeCell simple_cubic(double d) { return {{d, d, d}, {{0, 0, 0}}, {3, 3, 3}}; }
+LatticeCell simple_cubic_turned(double d) {
+    const double s = std::sqrt(2.0) * d;
+    return {{s, s, d}, {{0, 0, 0}, {0.5, 0.5, 0}}, {2, 2, 3}};
+}
+LatticeCell fcc(double d) {
+    const double s = std::sqrt(2.0) * d;
+    return {{s, s, s}, {{0, 0, 0}, {0.5, 0.5, 0}, {0.5, 0, 0.5}, {0, 0.5, 0.5}}, {2, 2, 2}};
+}
+LatticeCell fcc_turned(double d) { return {{d, d, std::sqrt(2.0) * d}, {{0, 0, 0}, {0.5, 0.5, 0.5}}, {3, 3, 2}}; }
+
+// The lattice in its periodic box (the points a quarter cell off the faces), bonded at
+// kBondTemperature, then held at HOLD (below the onset).
+sdem::Case periodic_lattice_case(const LatticeCell& cell, double hold) {
+    sdem::Case c = rig::base_case();
+    sdem::MaterialConfig m = rig::material("m", 1000.0, kYoung, kPoisson);
+    m.thermal_expansion = kExpansion;
+    c.materials.push_back(m);
+    c.interactions.push_back(rig::damping_ratio("m", "m", 0.3));
+    sdem::SinteringConfig s = rig::table1_nial_nial();
+    s.onset_temperature = 300.0;
+    s.activation_enthalpy = 3e5;
+    s.driving_force = false;
+    c.interactions[0].sintering = s;
+    int id = 0;
+    for (int i = 0; i < cell.count[0]; ++i)
+        for (int j = 0; j < cell.count[1]; ++j)
+            for (int k = 0; k < cell.count[2]; ++k)
+                for (const Vec3& b : cell.basis)
+                    c.particles.records.push_back(rig::particle(
+                        id++, "m",
+                        {(i + b.x + 0.25) * cell.size.x, (j + b.y + 0.25) * cell.size.y, (k + b.z + 0.25) * cell.size.z},
+                        kRadius));
+    c.domain.present = true;
+    c.domain.min = Vec3{};
+    c.domain.max = Vec3{cell.count[0] * cell.size.x, cell.count[1] * cell.size.y, cell.count[2] * cell.size.z};
+    c.domain.periodic = {true, true, true};
+    c.stages.clear();
+    c.stages.push_back(rig::stage("bond", 1.0, kBondTemperature));
+    c.stages.push_back(rig::stage("hold", 1.0, hold));
+    return c;
+}
+
+// A strained state of REF (diagonal G): the case's box stretched by 1 + G_kk about ORIGIN, REF's
+// state restored into it and mapped by strain_affinely.
+std::unique_ptr<sdem::Simulation> strained_periodic_copy(const sdem::Simulation& ref, const sdem::Mat3& g,
+                                                         const Vec3& origin) {
+    sdem::Case c = ref.config();
+    for (int k = 0; k < 3; ++k) {
+        c.domain.min[k] = origin[k] + (1.0 + g.m[k][k]) * (c.domain.min[k] - origin[k]);
+        c.domain.max[k] = origin[k] + (1.0 + g.m[k][k]) * (c.domain.max[k] - origin[k]);
+    }
+    auto s = std::make_unique<sdem::Simulation>(c);
+    const sdem::Checkpoint cp =
+        sdem::decode_checkpoint(sdem::encode_checkpoint(ref, sdem::RunnerState{}, 0), "<reference>");
+    sdem::restore_simulation(*s, cp, "<reference>");
+    s->strain_affinely(g, origin);
+    return s;
+}
+
+struct BondedPeriodicLattice {
+    std::unique_ptr<sdem::Simulation> sim;
+    double dt = 0.0, k_n = 0.0, k_t = 0.0, d = 0.0;
+};
+
+// The bonded lattice of CELL at spacing d = 2r - 1e-3 r, cooled to an elastic overlap of the bonds
+// of 1e-3 of the probe's displacement d e: the hold temperature where r(T) (1 - u_v/(2r)) = (d + x)/2,
+// u_v/(2r) the bond's stored viscous overlap (found on a first run). k_n and k_t are the closed
+// forms 2 E* a and 8 G* a of the bond's neck radius a, from the material's E and nu.
+BondedPeriodicLattice bonded_periodic_lattice(LatticeCell (*make)(double)) {
+    const double d = 2.0 * kRadius * (1.0 + kExpansion * (kBondTemperature - 293.0)) - 1e-3 * kRadius;
+    const LatticeCell cell = make(d);
+    const auto settle = [&](double hold, BondedPeriodicLattice& out) {
+        out.sim = std::make_unique<sdem::Simulation>(periodic_lattice_case(cell, hold));
+        out.dt = 0.2 * out.sim->critical_time_step();
+        bond(*out.sim, out.dt);
+    };
+    BondedPeriodicLattice first;
+    settle(293.0, first);
+    const auto& pc = first.sim->pair_contacts();
+    std::size_t bonded = 0;
+    while (!pc.touching[bonded]) ++bonded;
+    const double c = pc.viscous_overlap[bonded];
+    const double leftover = 1e-3 * sdem::ElasticProbeOptions{}.strain * d;
+    const double hold = 293.0 + ((d + leftover) / (2.0 * (1.0 - c) * kRadius) - 1.0) / kExpansion;
+    BondedPeriodicLattice l;
+    settle(hold, l);
+    l.d = d;
+    const auto& p = l.sim->particles();
+    const auto& lpc = l.sim->pair_contacts();
+    const std::size_t i = l.sim->pairs().owner[bonded], j = l.sim->pairs().partner[bonded];
+    const double a = lpc.neck_radius[bonded] * (p.radius[i] + p.radius[j]);
+    const double shear = kYoung / (2.0 * (1.0 + kPoisson));
+    l.k_n = 2.0 * pair_e_star() * a;
+    l.k_t = 8.0 * (shear / (2.0 * (2.0 - kPoisson))) * a;
+    return l;
+}
+
+sdem::ElasticProbeOptions periodic_probe() {
+    sdem::ElasticProbeOptions o;
+    o.strained_copy = strained_periodic_copy;
+    return o;
+}
+
+// The probes relax to an unbalanced-force ratio of 1e-5 from states whose geometric nonlinearity is
+// of the order of the strain e = 1e-5 (removed to e^2 by the central difference): 1e-4 of the
+// stiffness covers both, ten times over.
+constexpr double kLatticeTolerance = 1e-4;
+
+TEST(PeriodicBondedLattice, SimpleCubicProbeGivesC11AndNoC12) {
+    BondedPeriodicLattice l = bonded_periodic_lattice(simple_cubic);
+    ASSERT_EQ(l.sim->pair_contacts().state[0], sdem::kBond);
+    const sdem::ElasticProbeResult r = sdem::elastic_probe(*l.sim, l.dt, periodic_probe());
+    EXPECT_TRUE(r.converged);
+    const double c11 = l.k_n / l.d;
+    RecordProperty("c33_over_closed_form", fmt9(r.c33 / c11));
+    EXPECT_NEAR(r.c33, c11, kLatticeTolerance * c11);
+    EXPECT_NEAR(r.c11_plus_c12, c11, kLatticeTolerance * c11);
+    EXPECT_NEAR(r.c13, 0.0, kLatticeTolerance * c11);
+    EXPECT_NEAR(r.poisson_ratio, 0.0, kLatticeTolerance);
+    // The box sets the strain: the centres follow it affinely.
+    EXPECT_NEAR(r.strain_axial.m[2][2], 1e-5, kLatticeTolerance * 1e-5);
+}
+
+TEST(PeriodicBondedLattice, FccProbeSeesTheShearSprings) {
+    // The bonds at 45 degrees to the probe's strains load the shear springs: C11, C12 and nu depend
+    // on k_t/k_n (0.82 here). Shear springs that kept their state through the probe's strain (k_t
+    // seen as 0) would give nu = 1/3, k_t ten times larger nu = -0.64.
+    BondedPeriodicLattice l = bonded_periodic_lattice(fcc);
+    const sdem::ElasticProbeResult r = sdem::elastic_probe(*l.sim, l.dt, periodic_probe());
+    EXPECT_TRUE(r.converged);
+    const double c11 = std::sqrt(2.0) * (l.k_n + l.k_t) / l.d;
+    const double c12 = (l.k_n - l.k_t) / (std::sqrt(2.0) * l.d);
+    const double nu = (l.k_n - l.k_t) / (3.0 * l.k_n + l.k_t), young = c11 - 2.0 * c12 * c12 / (c11 + c12);
+    RecordProperty("c33_over_closed_form", fmt9(r.c33 / c11));
+    RecordProperty("c13_over_closed_form", fmt9(r.c13 / c12));
+    RecordProperty("poisson_ratio", fmt9(r.poisson_ratio));
+    EXPECT_NEAR(r.c33, c11, kLatticeTolerance * c11);
+    EXPECT_NEAR(r.c13, c12, kLatticeTolerance * c11);
+    EXPECT_NEAR(r.c11_plus_c12, c11 + c12, kLatticeTolerance * c11);
+    EXPECT_NEAR(r.young_modulus, young, kLatticeTolerance * c11);
+    EXPECT_NEAR(r.poisson_ratio, nu, kLatticeTolerance);
+    EXPECT_NEAR(r.isotropy, 1.0, kLatticeTolerance);
+}
+
+// C44 from the pure shear diag(g, -g, 0) of a lattice turned by 45 degrees: (s_xx - s_yy) / (4 g)
+// by central differences, each state relaxed like the probe's; the particles feel no torque.
+double turned_c44(BondedPeriodicLattice& l) {
+    const double g = sdem::ElasticProbeOptions{}.strain;
+    double s[2] = {};
+    for (int side = 0; side < 2; ++side) {
+        sdem::Mat3 strain;
+        strain.m[0][0] = side == 0 ? g : -g;
+        strain.m[1][1] = -strain.m[0][0];
+        std::unique_ptr<sdem::Simulation> sim = strained_periodic_copy(*l.sim, strain, Vec3{});
+        sim->set_local_damping(0.7);
+        sim->stop_particles();
+        rig::run_for(*sim, 200 * l.dt, l.dt);
+        double torque = 0.0;
+        for (std::size_t i = 0; i < sim->particles().size(); ++i)
+            torque = std::max(torque, norm(sim->particles().t[i]));
+        // The shear spring's torque d/2 k_t d g of one bond sets the scale.
+        EXPECT_LT(torque, 1e-6 * 0.5 * l.d * l.k_t * l.d * g);
+        const sdem::Simulation::ForceBalance fb = sim->force_balance();
+        EXPECT_LT(fb.mean_net, 1e-5 * fb.mean_contact);
+        const sdem::Mat3 sigma = sdem::rve_stress_from_contacts(*sim).total;
+        s[side] = sigma.m[0][0] - sigma.m[1][1];
+        EXPECT_NEAR(sigma.m[0][1], 0.0, 1e-9 * std::abs(s[side]));
+    }
+    return (s[0] - s[1]) / 2.0 / (4.0 * g);
+}
+
+TEST(PeriodicBondedLattice, SimpleCubicShearModulusIsHalfTheShearSpring) {
+    BondedPeriodicLattice l = bonded_periodic_lattice(simple_cubic_turned);
+    const double c44 = turned_c44(l), closed = l.k_t / (2.0 * l.d);
+    RecordProperty("c44_over_closed_form", fmt9(c44 / closed));
+    EXPECT_NEAR(c44, closed, kLatticeTolerance * closed);
+}
+
+TEST(PeriodicBondedLattice, FccShearModulus) {
+    BondedPeriodicLattice l = bonded_periodic_lattice(fcc_turned);
+    const double c44 = turned_c44(l), closed = (l.k_n + l.k_t) / (std::sqrt(2.0) * l.d);
+    RecordProperty("c44_over_closed_form", fmt9(c44 / closed));
+    EXPECT_NEAR(c44, closed, kLatticeTolerance * closed);
+}
+
 // Largest sigma_xx (tension positive) while the x1 wall of the preloaded bonded lattice lets go,
 // with its pressure stepped to 0 or ramped from what it carries.
 double release_peak(bool ramp, double& initial) {
@@ -234,8 +470,8 @@ TEST(WallRelease, RampFromTheCurrentPressureDoesNotOvershoot) {
     double initial_step = 0.0;
     const double stepped = release_peak(false, initial_step);
     EXPECT_EQ(initial_step, initial);
-    RecordProperty("ramped_peak_over_preload", std::to_string(ramped / -initial));
-    RecordProperty("stepped_peak_over_preload", std::to_string(stepped / -initial));
+    RecordProperty("ramped_peak_over_preload", fmt9(ramped / -initial));
+    RecordProperty("stepped_peak_over_preload", fmt9(stepped / -initial));
     EXPECT_GT(stepped, 0.01 * -initial);
 }
 

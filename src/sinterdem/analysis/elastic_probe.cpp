@@ -200,12 +200,17 @@ ElasticProbeResult elastic_probe(const Simulation& sim, double dt, const Elastic
     const auto probe = [&](const Mat3& direction, Mat3& d_eps, Mat3& d_sigma) {
         ProbeState at[2];
         for (int side = 0; side < 2; ++side) {
-            Simulation s = ref;
             Mat3 g = direction;
             g *= side == 0 ? o.strain : -o.strain;
-            s.strain_affinely(g, f.origin);
-            ended(relax(s, dt, o, r.steps, r.converged));
-            at[side] = measure(s);
+            std::unique_ptr<Simulation> s;
+            if (o.strained_copy) {
+                s = o.strained_copy(ref, g, f.origin);
+            } else {
+                s = std::make_unique<Simulation>(ref);
+                s->strain_affinely(g, f.origin);
+            }
+            ended(relax(*s, dt, o, r.steps, r.converged));
+            at[side] = measure(*s);
         }
         d_eps = fitted_strain(ref, at[0], at[1]);
         d_sigma = at[0].stress;

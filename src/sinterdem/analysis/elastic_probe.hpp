@@ -24,6 +24,8 @@
 #pragma once
 
 #include <cstddef>
+#include <functional>
+#include <memory>
 #include <optional>
 #include <string>
 
@@ -41,6 +43,11 @@ struct ElasticProbeOptions {
                                     // and kinetic / elastic energy below it, from rest
     std::size_t max_steps = 20000;  // per relaxation
     std::size_t check_every = 50;   // steps between tests of the tolerance
+    // Makes each strained state from the relaxed reference REF: by default a copy of it with
+    // Simulation::strain_affinely(G, origin). The walls strain a specimen they hold; a periodic
+    // cell has none, so a caller that strains its box passes a function that does it.
+    std::function<std::unique_ptr<Simulation>(const Simulation& ref, const Mat3& g, const Vec3& origin)>
+        strained_copy;
 };
 
 struct ElasticProbeResult {

@@ -299,6 +299,30 @@ void Simulation::stop_particles() {
 }
 
 void Simulation::strain_affinely(const Mat3& g, const Vec3& origin) {
+    // The shear springs are incremental (they integrate v_t dt), so a jump of the positions would
+    // leave them where they were: each touching pair's history takes the tangential part of the
+    // relative displacement sym(G) L the same motion made slowly gives (the spin of G is a rigid
+    // rotation of the pair, which loads no spring).
+    const Mat3 sym = g.symmetric();
+    for (std::size_t k = 0; k < pairs_.size(); ++k) {
+        if (!pc_.touching[k]) continue;
+        const std::uint32_t i = pairs_.owner[k], j = pairs_.partner[k];
+        const Vec3 l = p_.x[j] + shifts_[pairs_.image[k]] - p_.x[i];
+        const double dist = norm(l);
+        const Vec3 n = (1.0 / dist) * l;
+        const Vec3 du = sym * l;
+        const Vec3 du_t = du - dot(du, n) * n;
+        if (pc_.state[k] == kFrictional) {
+            pc_.tangential[k] += du_t;  // the Mindlin displacement
+            continue;
+        }
+        const std::size_t pair = std::size_t(p_.material[i]) * nm_ + p_.material[j];
+        const double rsum = p_.radius[i] + p_.radius[j];
+        const double k_t = neck_tangential_stiffness(
+            sintering_[pair]->neck_elasticity, pair_params_[pair].g_star, p_.radius[i] * p_.radius[j] / rsum,
+            pc_.neck_radius[k] * rsum, rsum - dist - pc_.viscous_overlap[k] * rsum);
+        pc_.tangential[k] += k_t * du_t;  // the shear force
+    }
     for (std::size_t i = 0; i < p_.size(); ++i) p_.x[i] += g * (p_.x[i] - origin);
     kin_fresh_ = false;
     for (auto& w : walls_) {

@@ -191,7 +191,9 @@ public:
 
     // For a probe on a copy of the simulation (analysis/elastic_probe.hpp): every wall fixed where
     // it is; positions mapped by x -> x + G (x - origin) with the walls displaced to match (a plane
-    // along its normal, a cylinder's radius by the radial part of G); Cundall damping set.
+    // along its normal, a cylinder's radius by the radial part of G), and the shear springs of the
+    // touching pairs loaded by the tangential part of sym(G) L, L the branch vector, as the same
+    // motion made slowly would load them (wall contacts keep theirs); Cundall damping set.
     void hold_walls();
     void strain_affinely(const Mat3& g, const Vec3& origin);
     void set_local_damping(double alpha) { case_.simulation.local_damping = alpha; }
