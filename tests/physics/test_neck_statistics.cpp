@@ -72,6 +72,27 @@ std::string read_text(const fs::path& p) {
     return s.str();
 }
 
+// The values of the DataArray NAME of a .vtu file's text, in order.
+std::vector<long> vtu_integers(const std::string& vtu, const std::string& name) {
+    const auto at = vtu.find("Name=\"" + name + "\"");
+    if (at == std::string::npos) return {};
+    const auto begin = vtu.find('>', at) + 1, end = vtu.find("</DataArray>", begin);
+    std::istringstream in(vtu.substr(begin, end - begin));
+    std::vector<long> v;
+    for (long x; in >> x;) v.push_back(x);
+    return v;
+}
+
+// necks.vtu's population, one cell per row of necks.csv in the same order: 1 active, 2
+// equilibrium, 3 bond.
+void expect_vtu_population_as_csv(const fs::path& snapshot) {
+    const auto rows = cmd::read_csv(snapshot / "necks.csv");
+    const std::vector<long> codes = vtu_integers(read_text(snapshot / "necks.vtu"), "population");
+    ASSERT_EQ(codes.size(), rows.size()) << snapshot;
+    const std::map<std::string, long> code_of{{"active", 1}, {"equilibrium", 2}, {"bond", 3}};
+    for (std::size_t k = 0; k < rows.size(); ++k) EXPECT_EQ(codes[k], code_of.at(rows[k].at("population"))) << k;
+}
+
 TEST(NeckStatistics, ActiveNecksAreThoseBelowTheirEquilibriumRadius) {
     const fs::path out = fs::temp_directory_path() / ("sinterdem_necks_" + std::to_string(::getpid()));
     fs::remove_all(out);
@@ -122,6 +143,8 @@ TEST(NeckStatistics, ActiveNecksAreThoseBelowTheirEquilibriumRadius) {
 
     for (const auto& r : cmd::read_csv(out / "snapshots/cool/necks.csv"))
         EXPECT_EQ(r.at("population"), "bond");
+    expect_vtu_population_as_csv(out / "snapshots/hold");
+    expect_vtu_population_as_csv(out / "snapshots/cool");
     fs::remove_all(out);
 }
 

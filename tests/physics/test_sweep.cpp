@@ -5,6 +5,9 @@
 #include <filesystem>
 #include <fstream>
 #include <string>
+#include <utility>
+
+#include <nlohmann/json.hpp>
 
 #include "support/command.hpp"
 
@@ -61,6 +64,19 @@ TEST_F(Sweep, OneRunPerValueThenTableAndPlots) {
                                 "m_hydrostatic_min", "m_hydrostatic_max"})
             EXPECT_FALSE(row.at(col).empty()) << col;
     }
+    // Every statistic summary.json gives a phase (but its count) is a column, with the summary's
+    // value: the percentiles too.
+    for (const auto& [run, row] : {std::pair{a, rows[0]}, std::pair{b, rows[1]}}) {
+        const nlohmann::json summary = nlohmann::json::parse(cmd::read_text(run / "summary.json"));
+        const nlohmann::json& stats = summary["snapshots"]["settle"]["particle_hydrostatic"]["m"];
+        ASSERT_TRUE(stats.contains("p01") && stats.contains("p99"));
+        for (const auto& [q, value] : stats.items()) {
+            if (q == "count") continue;
+            ASSERT_TRUE(row.count("m_hydrostatic_" + q)) << q;
+            EXPECT_EQ(std::stod(row.at("m_hydrostatic_" + q)), value.get<double>()) << q;
+        }
+        EXPECT_FALSE(row.at("all_hydrostatic_p99").empty());
+    }
     // Ten times the weight: about ten times the compressive stress, in the specimen and the particles.
     const double szz10 = std::stod(rows[0].at("szz")), szz100 = std::stod(rows[1].at("szz"));
     EXPECT_LT(szz10, 0.0);
@@ -79,6 +95,22 @@ TEST_F(Sweep, OneRunPerValueThenTableAndPlots) {
     std::ofstream(out / "notes.txt") << "mine";
     EXPECT_EQ(cmd::sinterdem(args + " --force").code, plots ? 0 : 1);
     EXPECT_TRUE(fs::exists(out / "notes.txt"));
+}
+
+TEST_F(Sweep, RefusesAValueFolderWithAnotherRunsSpecimen) {
+    // specimen.csv and specimen.vtu are results of a run (or of `generate`) as much as
+    // history.csv: the sweep does not run into a folder holding one, without --force.
+    const fs::path out = dir_ / "sweep";
+    for (const char* name : {"specimen.csv", "specimen.vtu"}) {
+        fs::remove_all(out);
+        fs::create_directories(out / "stage.settle.duration=1e-5");
+        std::ofstream(out / "stage.settle.duration=1e-5" / name) << "theirs";
+        const cmd::Result r = cmd::sinterdem("sweep " + case_path() + " --out " + out.string() +
+                                             " --vary stage.settle.duration=1e-5 --threads 1 --quiet");
+        EXPECT_EQ(r.code, 2) << name;
+        EXPECT_NE(r.output.find("holds the results of another run"), std::string::npos) << r.output;
+        EXPECT_EQ(cmd::read_text(out / "stage.settle.duration=1e-5" / name), "theirs");
+    }
 }
 
 TEST_F(Sweep, BadValuesStopBeforeAnyRun) {

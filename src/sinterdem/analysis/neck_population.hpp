@@ -21,7 +21,8 @@ namespace sdem {
 
 class Simulation;
 
-enum class NeckPopulation : std::uint8_t { kNone, kActive, kEquilibrium, kBond };
+// The codes are necks.vtu's population values.
+enum class NeckPopulation : std::uint8_t { kNone = 0, kActive = 1, kEquilibrium = 2, kBond = 3 };
 
 // The population of pair K of sim.pairs() (kNone for a frictional or unbonded pair).
 NeckPopulation neck_population(const Simulation& sim, std::size_t k);

@@ -731,6 +731,8 @@ private:
         std::vector<double> active_sint, active_ve, active_tot;
         std::vector<std::array<std::int64_t, 2>> lines;
         VtuField n_a{"neck_radius", 1, {}}, n_sint{"sigma_sint", 1, {}}, n_ve{"sigma_ve", 1, {}}, n_tot{"sigma_total", 1, {}};
+        // necks.vtu's population: the NeckPopulation code, 1 active, 2 equilibrium, 3 bond.
+        VtuIntField n_pop{"population", 1, {}};
         for (std::size_t k = 0; k < pl.size(); ++k) {
             if (pc.state[k] == kFrictional) continue;
             const std::size_t a = pl.owner[k], b = pl.partner[k];
@@ -755,9 +757,10 @@ private:
             n_sint.values.push_back(s_sint);
             n_ve.values.push_back(s_ve);
             n_tot.values.push_back(s_sint + s_ve);
+            n_pop.values.push_back(static_cast<std::int64_t>(population));
         }
         write("necks.csv", necks);
-        write("necks.vtu", lines_vtu(points, lines, {n_a, n_sint, n_ve, n_tot}));
+        write("necks.vtu", lines_vtu(points, lines, {n_a, n_sint, n_ve, n_tot}, {n_pop}));
 
         const MacroStress ms = rve_stress_from_contacts(sim_);
         nlohmann::json snap;

@@ -78,9 +78,15 @@ std::string number_text(const nlohmann::json& j) {
     return j.is_number() ? fmt::format("{}", j.get<double>()) : std::string();
 }
 
+// The statistics of the particle hydrostatic stress that sweep.csv has columns for: these first, in
+// this order, then whatever else summary.json offers for a phase (p01, p99), in its order.
+std::vector<std::string> initial_statistics() { return {"mean", "std", "min", "max"}; }
+
 // Final density and macro stresses from history.csv; particle statistics of the latest snapshot
-// in summary.json.
-void collect(const fs::path& dir, RunResult& r, std::vector<std::string>& phases) {
+// in summary.json (every number of a phase's object but its count), with the phases and statistics
+// seen so far.
+void collect(const fs::path& dir, RunResult& r, std::vector<std::string>& phases,
+             std::vector<std::string>& statistics) {
     const auto row = last_history_row(dir / "history.csv");
     for (const char* c : {"time", "relative_density", "sxx", "syy", "szz", "sxx_sint", "syy_sint", "szz_sint",
                           "sxx_ve", "syy_ve", "szz_ve"})
@@ -105,8 +111,12 @@ void collect(const fs::path& dir, RunResult& r, std::vector<std::string>& phases
     if (!latest->contains("particle_hydrostatic")) return;
     for (const auto& [phase, stats] : (*latest)["particle_hydrostatic"].items()) {
         if (phase != "all" && std::find(phases.begin(), phases.end(), phase) == phases.end()) phases.push_back(phase);
-        for (const char* q : {"mean", "std", "min", "max"})
-            if (stats.contains(q)) r.fields[fmt::format("{}_hydrostatic_{}", phase, q)] = number_text(stats[q]);
+        if (!stats.is_object()) continue;
+        for (const auto& [q, value] : stats.items()) {
+            if (q == "count" || !(value.is_number() || value.is_null())) continue;
+            if (std::find(statistics.begin(), statistics.end(), q) == statistics.end()) statistics.push_back(q);
+            r.fields[fmt::format("{}_hydrostatic_{}", phase, q)] = number_text(value);
+        }
     }
 }
 
@@ -129,13 +139,6 @@ Progress run_progress(const fs::path& dir) {
     }
     if (fs::is_regular_file(dir / kCheckpointPath, ec)) return Progress::Resumable;
     return Progress::Restart;
-}
-
-bool holds_results(const fs::path& dir) {
-    std::error_code ec;
-    for (const char* name : {RunFolder::kManifestName, "history.csv", "summary.json", "case.toml", "snapshots"})
-        if (fs::exists(fs::symlink_status(dir / name, ec))) return true;
-    return false;
 }
 
 }  // namespace
@@ -233,11 +236,11 @@ int run_sweep(const SweepOptions& o) {
         throw InputError(fmt::format("{} holds no sweep to resume; run the sweep without --resume to start it",
                                      dir.string()));
     if (!o.force && !o.resume) {
-        if (holds_results(dir) || fs::exists(dir / "sweep.csv", ec))
+        if (RunFolder::holds_results(dir) || fs::exists(dir / "sweep.csv", ec))
             throw InputError(fmt::format("{} holds the results of another sweep; pass --force to overwrite them",
                                          dir.string()));
         for (const std::string& f : folders)
-            if (holds_results(dir / f))
+            if (RunFolder::holds_results(dir / f))
                 throw InputError(fmt::format("{} holds the results of another run; pass --force to overwrite them",
                                              (dir / f).string()));
     }
@@ -247,7 +250,7 @@ int run_sweep(const SweepOptions& o) {
     // nest inside this one).
     const InterruptScope interrupts;
     std::vector<RunResult> results;
-    std::vector<std::string> phases;
+    std::vector<std::string> phases, statistics = initial_statistics();
     int failures = 0, interrupted = 0;
     for (std::size_t k = 0; k < cases.size() && !interrupted; ++k) {
         RunResult r;
@@ -294,7 +297,7 @@ int run_sweep(const SweepOptions& o) {
             ++failures;
             fmt::print(stderr, "sinterdem sweep: the run {} = {} did not finish ({})\n", spec.key, r.value, r.status);
         }
-        collect(dir / r.folder, r, phases);
+        collect(dir / r.folder, r, phases, statistics);
         results.push_back(std::move(r));
     }
 
@@ -303,7 +306,7 @@ int run_sweep(const SweepOptions& o) {
                                      "syy_ve", "szz_ve"};
     phases.push_back("all");
     for (const std::string& p : phases)
-        for (const char* q : {"mean", "std", "min", "max"}) columns.push_back(fmt::format("{}_hydrostatic_{}", p, q));
+        for (const std::string& q : statistics) columns.push_back(fmt::format("{}_hydrostatic_{}", p, q));
     std::string csv;
     for (const std::string& c : columns) csv_append(csv, std::string_view(c));
     csv += '\n';
