@@ -15,6 +15,8 @@
 #include "sinterdem/core/constants.hpp"
 #include "sinterdem/engine/checkpoint.hpp"
 #include "sinterdem/engine/simulation.hpp"
+#include "sinterdem/generate/specimen.hpp"
+#include "sinterdem/io/case_reader.hpp"
 #include "support/rig.hpp"
 
 namespace {
@@ -433,6 +435,186 @@ TEST(PeriodicBondedLattice, FccShearModulus) {
     const double c44 = turned_c44(l), closed = (l.k_n + l.k_t) / (std::sqrt(2.0) * l.d);
     RecordProperty("c44_over_closed_form", fmt9(c44 / closed));
     EXPECT_NEAR(c44, closed, kLatticeTolerance * closed);
+}
+
+// A random NiAl-Al2O3 packing (the study's phases and laws, 100 particles in a die of 16 um),
+// pressed to 30 MPa, heated through the three sintering onsets to 1673 K and cooled under the
+// punch, stepped as the runner does (the automatic step and per-particle masses, refreshed every
+// 100 steps).
+const char* const kSinteredPacking = R"(
+[simulation]
+mass_scaling = "auto"
+time_step = 0.1
+local_damping = 0.3
+seed = 1
+gravity = [0.0, 0.0, 0.0]
+
+[[material]]
+name = "NiAl"
+density = 5910.0
+young_modulus = 183e9
+poisson_ratio = 0.34
+thermal_expansion = 11.5e-6
+reference_temperature = 293.0
+
+[[material]]
+name = "Al2O3"
+density = 3970.0
+young_modulus = 404e9
+poisson_ratio = 0.232
+thermal_expansion = 7.4e-6
+reference_temperature = 293.0
+
+[[material]]
+name = "die_steel"
+density = 7850.0
+young_modulus = inf
+poisson_ratio = 0.3
+reference_temperature = 293.0
+
+[[interaction]]
+materials = ["NiAl", "NiAl"]
+friction = 0.3
+damping_ratio = 0.3
+[interaction.sintering]
+onset_temperature = 1273.0
+neck_elasticity = "disc"
+activation_range = 40.0
+driving_force_radius = "min"
+atomic_volume = 1.20e-29
+diffusion_prefactor = 2.55e-5
+activation_enthalpy = 185e3
+grain_boundary_width = 0.5e-9
+dihedral_angle = 147.0
+surface_energy = 1.57
+
+[[interaction]]
+materials = ["NiAl", "Al2O3"]
+friction = 0.3
+damping_ratio = 0.3
+[interaction.sintering]
+onset_temperature = 1373.0
+atomic_volume = 9.01e-30
+diffusion_prefactor = 3e-2
+activation_enthalpy = 280e3
+grain_boundary_width = 0.5e-9
+dihedral_angle = 135.0
+driving_force = false
+
+[[interaction]]
+materials = ["Al2O3", "Al2O3"]
+friction = 0.3
+damping_ratio = 0.3
+[interaction.sintering]
+onset_temperature = 1473.0
+atomic_volume = 8.47e-30
+diffusion_prefactor = 9.751
+activation_enthalpy = 389e3
+grain_boundary_width = 0.5e-9
+dihedral_angle = 127.0
+surface_energy = 1.28
+
+[[interaction]]
+materials = ["NiAl", "die_steel"]
+friction = 0.0
+damping_ratio = 0.3
+
+[[interaction]]
+materials = ["Al2O3", "die_steel"]
+friction = 0.0
+damping_ratio = 0.3
+
+[particles.generate]
+container = "die"
+count = 100
+relative_density = 0.63
+
+[[particles.generate.phase]]
+material = "NiAl"
+volume_fraction = 0.8
+size = { distribution = "lognormal", median_diameter = 10e-6, sigma_ln = 0.2, min_diameter = 7e-6, max_diameter = 14e-6 }
+
+[[particles.generate.phase]]
+material = "Al2O3"
+volume_fraction = 0.2
+size = { distribution = "lognormal", median_diameter = 6e-6, sigma_ln = 0.2, min_diameter = 4e-6, max_diameter = 9e-6 }
+
+[[wall]]
+name = "floor"
+type = "plane"
+point = [0.0, 0.0, 0.0]
+normal = [0.0, 0.0, 1.0]
+material = "die_steel"
+
+[[wall]]
+name = "punch"
+type = "plane"
+point = [0.0, 0.0, 1e-4]
+normal = [0.0, 0.0, -1.0]
+material = "die_steel"
+
+[[wall]]
+name = "die"
+type = "cylinder"
+point = [0.0, 0.0, 0.0]
+axis = [0.0, 0.0, 1.0]
+radius = 1.6e-05
+material = "die_steel"
+thermal_expansion = 10.7e-6
+
+
+[[stage]]
+name = "loading"
+duration = 150.0
+temperature = 293.0
+walls.punch = { pressure = [0.0, 30e6], ramp_time = 100.0 }
+
+[[stage]]
+name = "heating"
+duration = 300.0
+temperature = [1173.0, 1673.0]
+walls.punch = { pressure = 30e6 }
+
+[[stage]]
+name = "cooling"
+duration = 300.0
+temperature = [1673.0, 293.0]
+walls.punch = { pressure = 30e6 }
+)";
+
+TEST(SinteredRandomPacking, ProbePoissonRatioIsBetweenZeroAndAHalf) {
+    // Any isotropic elastic solid has -1 < nu < 1/2; a sintered skeleton of necks with consistent
+    // springs (k_t/k_n = 4 G*/E* = 0.8) is not auxetic (docs/sintering.md "One elastic neck"): its
+    // effective nu lies in [0, 1/2). The axial probe in the die, read as isotropic, must agree in sign.
+    rig::ThreadScope two(2);
+    sdem::Case c = sdem::parse_case(kSinteredPacking, "<sintered packing>", "");
+    c = sdem::generate_specimen(c, false).updated_case;
+    sdem::Simulation sim(c);
+    double dt = sim.critical_time_step();
+    for (std::size_t k = 0; k < c.stages.size(); ++k) {
+        sim.begin_stage(k, sim.time());
+        const double end = sim.time() + c.stages[k].duration;
+        for (std::uint64_t n = 0; sim.time() < end; ++n) {
+            if (n % 100 == 0) {
+                sim.adapt_mass_scaling();
+                dt = sim.critical_time_step();
+            }
+            sim.advance(std::min(dt, end - sim.time()));
+        }
+    }
+    ASSERT_GT(sim.neck_count(), 100);
+    const sdem::ElasticProbeResult r = sdem::elastic_probe(sim, dt);
+    RecordProperty("poisson_ratio", fmt9(r.poisson_ratio));
+    RecordProperty("young_modulus", fmt9(r.young_modulus));
+    RecordProperty("poisson_axial_isotropic", fmt9(r.poisson_axial_isotropic));
+    RecordProperty("isotropy", fmt9(r.isotropy));
+    RecordProperty("relative_density", fmt9(sim.solid_volume() / sim.rve_volume()));
+    EXPECT_TRUE(r.converged);
+    EXPECT_GE(r.poisson_ratio, 0.0);
+    EXPECT_LT(r.poisson_ratio, 0.5);
+    EXPECT_GE(r.poisson_axial_isotropic, 0.0);
+    EXPECT_LT(r.poisson_axial_isotropic, 0.5);
+    EXPECT_GT(r.young_modulus, 0.0);
 }
 
 // Largest sigma_xx (tension positive) while the x1 wall of the preloaded bonded lattice lets go,

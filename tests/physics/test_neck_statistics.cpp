@@ -14,6 +14,7 @@
 #include <sstream>
 #include <string>
 
+#include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
 #include "sinterdem/analysis/neck_population.hpp"
@@ -22,6 +23,8 @@
 #include "sinterdem/core/error.hpp"
 #include "sinterdem/engine/run.hpp"
 #include "sinterdem/engine/simulation.hpp"
+#include "sinterdem/io/case_reader.hpp"
+#include "sinterdem/io/particle_file.hpp"
 #include "support/command.hpp"
 #include "support/rig.hpp"
 
@@ -146,6 +149,54 @@ TEST(NeckStatistics, ActiveNecksAreThoseBelowTheirEquilibriumRadius) {
     expect_vtu_population_as_csv(out / "snapshots/hold");
     expect_vtu_population_as_csv(out / "snapshots/cool");
     fs::remove_all(out);
+}
+
+TEST(NeckStatistics, ResolvedCaseWithTheNeckKeysRerunsToTheSameResults) {
+    // The chain with every neck key away from its default (the Hertz neck on one pair, Eq. 7's r_min
+    // on the other, a 20 K activation ramp) and a stage measured on the specimen's own volume, at
+    // the automatic mass scaling: the run folder's case.toml, run again, gives the same outputs to
+    // the byte (a key the writer dropped would run the default instead).
+    sdem::Case c = chain();
+    c.interactions[0].sintering->neck_elasticity = sdem::NeckElasticity::Hertz;
+    c.interactions[1].sintering->driving_force_radius = sdem::SinteringConfig::DrivingForceRadius::Min;
+    for (auto& ic : c.interactions)
+        if (ic.sintering) ic.sintering->activation_range = 20.0;
+    c.stages[0].temperature_start = 1263.0;  // up through the onset
+    c.stages[1].rve = sdem::StageConfig::Rve::Specimen;
+    ASSERT_FALSE(c.simulation.mass_scaling.has_value());
+    const fs::path dir = fs::temp_directory_path() / ("sinterdem_necks_rerun_" + std::to_string(::getpid()));
+    fs::remove_all(dir);
+    fs::create_directories(dir);
+    {
+        std::ofstream f(dir / "p.csv");
+        f << "id,material,x,y,z,radius\n";
+        for (const auto& r : c.particles.records)
+            f << fmt::format("{},{},{},{},{},{}\n", r.id, r.material, r.position.x, r.position.y, r.position.z,
+                             r.radius);
+    }
+    c.particles.file = (dir / "p.csv").string();
+    c.particles.records = sdem::read_particle_file(c.particles.file);
+    rig::ThreadScope one(1);
+    sdem::RunOptions o;
+    o.quiet = true;
+    o.out_dir = (dir / "first").string();
+    ASSERT_EQ(sdem::run_case(c, o), sdem::kExitOk);
+    const sdem::Case resolved = sdem::read_case((dir / "first" / "case.toml").string());
+    EXPECT_FALSE(resolved.simulation.mass_scaling.has_value());
+    EXPECT_EQ(resolved.interactions[0].sintering->neck_elasticity, sdem::NeckElasticity::Hertz);
+    EXPECT_EQ(resolved.interactions[1].sintering->driving_force_radius, sdem::SinteringConfig::DrivingForceRadius::Min);
+    EXPECT_EQ(resolved.interactions[1].sintering->activation_range, 20.0);
+    EXPECT_EQ(resolved.stages[1].rve, sdem::StageConfig::Rve::Specimen);
+    o.out_dir = (dir / "second").string();
+    ASSERT_EQ(sdem::run_case(resolved, o), sdem::kExitOk);
+    for (const char* f : {"history.csv", "snapshots/hold/necks.csv", "snapshots/hold/particles.csv",
+                          "snapshots/cool/necks.csv", "snapshots/cool/particles.csv", "snapshots/cool/necks.vtu"})
+        EXPECT_TRUE(read_text(dir / "first" / f) == read_text(dir / "second" / f)) << f << " differs";
+    const auto a = nlohmann::json::parse(read_text(dir / "first" / "summary.json"));
+    const auto b = nlohmann::json::parse(read_text(dir / "second" / "summary.json"));
+    EXPECT_EQ(a["snapshots"], b["snapshots"]);
+    EXPECT_EQ(a["mass_scaling"], b["mass_scaling"]);
+    fs::remove_all(dir);
 }
 
 }  // namespace
