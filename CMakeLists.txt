@@ -99,7 +99,9 @@ if(SINTERDEM_BENCH)
 endif()
 
 # `cmake --install`: the binary, and the report script where the binary looks for it
-# (<prefix>/share/sinterdem/report.py next to <prefix>/bin/sinterdem).
+# (<prefix>/share/sinterdem/report.py next to <prefix>/bin/sinterdem), with the package it imports.
 include(GNUInstallDirs)
 install(TARGETS sinterdem RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 install(PROGRAMS tools/report/report.py DESTINATION ${CMAKE_INSTALL_DATADIR}/sinterdem)
+install(DIRECTORY tools/report/sinterdem_report DESTINATION ${CMAKE_INSTALL_DATADIR}/sinterdem
+        FILES_MATCHING PATTERN "*.py" PATTERN "*.toml" PATTERN "__pycache__" EXCLUDE)

@@ -351,7 +351,7 @@ TEST_F(ReportCli, PercentilesNeckPopulationsAndViscousPoissonRatioOnAConstructed
     EXPECT_TRUE(is_png(run / "plots" / "viscous_poisson_ratio.png"));
 }
 
-// The continuum formulas of the report (tools/report/report.py) against the constitutive law they come
+// The continuum formulas of the report (tools/report/sinterdem_report/viscous.py) against the constitutive law they come
 // from, evaluated here independently: a linear viscous body with shear viscosity G = eta0 phi and bulk
 // viscosity K = 2 eta0 psi (Skorohod / Olevsky), rate = s / (2 G) + sigma_m / (3 K) I.
 TEST(ReportFormulas, ViscousPoissonRatioFollowsTheConstitutiveLaw) {
@@ -373,7 +373,7 @@ TEST(ReportFormulas, ViscousPoissonRatioFollowsTheConstitutiveLaw) {
         };
         const double b = lateral(0.0), a = lateral(1.0) - b, sr = -b / a;
         std::ostringstream code;
-        code << std::setprecision(17) << "import sys; sys.path.insert(0, sys.argv[1]); import report as r; "
+        code << std::setprecision(17) << "import sys; sys.path.insert(0, sys.argv[1]); from sinterdem_report import viscous as r; "
              << "print(repr(r.skorohod_olevsky_viscous_poisson(" << rho << ")), "
              << "repr(r.viscous_poisson_from_die(" << sr << ", -1.0)), "
              << "repr(r.die_ratio(r.skorohod_olevsky_viscous_poisson(" << rho << "))), "

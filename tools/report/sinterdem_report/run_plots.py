@@ -1,0 +1,185 @@
+"""The generic figures of a run: each takes a `rundir.Run` and a `files.Plots`, draws with the
+functions of `plots` and returns None, or why it drew nothing. The captions name the figure of the
+seed paper each corresponds to (docs/report-and-studies.md, "Plots")."""
+
+import numpy as np
+
+from . import plots as draw
+from .figure import plt
+from .rundir import column, safe_name, stats
+
+MAX_SCATTER = 20000  # particles drawn in a 3D view; more are subsampled
+PHASE_COLORS = ["tab:blue", "tab:orange", "tab:green", "tab:red", "tab:purple", "tab:brown"]
+MPA = 1e-6
+
+
+def phase_color(run, material):
+    """The same colour for a material in every figure."""
+    k = run.materials.index(material) if material in run.materials else len(run.materials)
+    return PHASE_COLORS[k % len(PHASE_COLORS)]
+
+
+def density_temperature(run, plots):
+    if not (run.has("time") and run.has("relative_density")) or len(run.rows) == 0:
+        return "no rows with time and relative_density in history.csv"
+    f, unit = draw.time_scale(float(np.nanmax(run.time)) if len(run.time) else 1.0)
+    fig, ax = plt.subplots(figsize=(8, 4.5))
+    draw.shade_stages(ax, run.stages, f)
+    ax.plot(run.time * f, column(run.rows, "relative_density"), color="tab:blue", lw=1.6, label="relative density")
+    ax.set_xlabel(f"time [{unit}]")
+    ax.set_ylabel("relative density [-]", color="tab:blue")
+    if run.has("temperature"):
+        ax2 = ax.twinx()
+        ax2.plot(run.time * f, column(run.rows, "temperature"), color="tab:red", lw=1.2, ls="--", label="temperature")
+        ax2.set_ylabel("temperature [K]", color="tab:red")
+    ax.set_title("Relative density and temperature")
+    fig.tight_layout()
+    plots.save(fig, "density_temperature.png", "relative density and temperature against time (cf. paper Fig. 6)")
+    return None
+
+
+def macro_stress(run, plots):
+    if len(run.rows) == 0 or not run.has("sxx"):
+        return "no rows with stresses in history.csv"
+    f, unit = draw.time_scale(float(np.nanmax(run.time)))
+    t = run.time * f
+    xlabel = f"time [{unit}]"
+    for d in ("xx", "yy", "zz"):
+        fig, ax = plt.subplots(figsize=(8, 4.5))
+        draw.shade_stages(ax, run.stages, f)
+        curves = [(column(run.rows, col) * MPA, name, style)
+                  for name, col, style in (("total", f"s{d}", "-"), ("sintering", f"s{d}_sint", "--"),
+                                           ("viscoelastic", f"s{d}_ve", ":")) if run.has(col)]
+        draw.time_lines(ax, t, curves, f"macroscopic stress $\\sigma_{{{d}}}$ [MPa]",
+                        f"Macroscopic stress, {d} (tension positive)", xlabel)
+        fig.tight_layout()
+        plots.save(fig, f"macro_stress_{d}.png",
+                   f"total, sintering and viscoelastic macro stress {d} against time (cf. paper Fig. 10)")
+    fig, ax = plt.subplots(figsize=(8, 4.5))
+    draw.shade_stages(ax, run.stages, f)
+    draw.time_lines(ax, t, [(column(run.rows, f"s{d}") * MPA, d, "-") for d in ("xx", "yy", "zz")],
+                    "total macroscopic stress [MPa]", "Total macroscopic stress per direction (tension positive)",
+                    xlabel)
+    fig.tight_layout()
+    plots.save(fig, "macro_stress_total.png", "total macro stress xx, yy, zz against time (cf. paper Figs. 7, 8)")
+    if all(run.has(c) for c in ("sxx_sint", "sxx_ve")):
+        fig, axes = plt.subplots(1, 2, figsize=(12, 4.5))
+        for ax, part, title in ((axes[0], "_sint", "sintering driving"), (axes[1], "_ve", "viscoelastic")):
+            draw.shade_stages(ax, run.stages, f)
+            draw.time_lines(ax, t, [(column(run.rows, f"s{d}{part}") * MPA, d, "-") for d in ("xx", "yy", "zz")],
+                            "macroscopic stress [MPa]", f"{title.capitalize()} macroscopic stress", xlabel)
+        fig.tight_layout()
+        plots.save(fig, "macro_stress_components.png",
+                   "sintering driving and viscoelastic macro stress per direction (cf. paper Fig. 9)")
+    return None
+
+
+def neck_stress(run, plots):
+    done = 0
+    for name, snap in run.snapshots.items():
+        if not snap.necks:
+            continue
+        fig, axes = plt.subplots(1, 3, figsize=(13, 4))
+        for ax, col, title in zip(axes, ("sigma_total", "sigma_sint", "sigma_ve"),
+                                  ("total", "sintering driving", "viscoelastic")):
+            v = snap.necks[col]
+            v = v[np.isfinite(v)] * MPA
+            if len(v):
+                draw.histogram(ax, v)
+            ax.set_xlabel(f"{title} neck stress [MPa]")
+            ax.set_ylabel("necks")
+            ax.set_title(f"{title.capitalize()} ({len(v)} necks)")
+        fig.suptitle(f"Neck stresses at the end of '{name}' (0.5-99.5 % range; outliers in the end bins)")
+        fig.tight_layout()
+        plots.save(fig, f"neck_stress_{safe_name(name)}.png",
+                   f"histograms of neck stresses at the end of '{name}' (cf. paper Figs. 11-13)")
+        done += 1
+    return None if done else "no snapshot has sintering necks (necks.csv has no rows)"
+
+
+def particle_histograms(run, plots):
+    if not run.snapshots:
+        return "no snapshots/<stage>/particles.csv yet"
+    for name, snap in run.snapshots.items():
+        mats = snap.materials(run.materials)
+        if not mats:
+            continue
+        fig, axes = plt.subplots(1, len(mats), figsize=(5.5 * len(mats), 4), squeeze=False)
+        for ax, m in zip(axes[0], mats):
+            v = snap.hydrostatic_of(m) * MPA
+            if len(v):
+                draw.histogram(ax, v, color=phase_color(run, m))
+                draw.stats_box(ax, stats(v), "MPa")
+            ax.set_xlabel("particle hydrostatic stress [MPa]")
+            ax.set_ylabel("particles")
+            ax.set_title(m)
+        fig.suptitle(f"Particle hydrostatic stress at the end of '{name}' (tension positive)")
+        fig.tight_layout()
+        plots.save(fig, f"particle_hydrostatic_{safe_name(name)}.png",
+                   f"histograms of particle hydrostatic stress per phase at the end of '{name}' (cf. paper Fig. 14)")
+    # Per phase, all snapshots overlaid (paper Fig. 16: end of sintering against end of process).
+    mats = []
+    for snap in run.snapshots.values():
+        for m in snap.materials(run.materials):
+            if m not in mats:
+                mats.append(m)
+    for m in mats:
+        fig, ax = plt.subplots(figsize=(7, 4.5))
+        series = [(name, snap.hydrostatic_of(m) * MPA) for name, snap in run.snapshots.items()]
+        if not draw.overlaid_histograms(ax, series):
+            plt.close(fig)
+            continue
+        ax.set_xlabel("particle hydrostatic stress [MPa]")
+        ax.set_ylabel("particles")
+        ax.set_title(f"{m}: particle hydrostatic stress per stage")
+        ax.legend(fontsize=8)
+        fig.tight_layout()
+        plots.save(fig, f"particle_hydrostatic_{safe_name(m)}_stages.png",
+                   f"particle hydrostatic stress of {m} at each stage end (cf. paper Fig. 16)")
+    return None
+
+
+def particles_3d(run, plots):
+    if not run.snapshots:
+        return "no snapshots/<stage>/particles.csv yet"
+    for name, snap in run.snapshots.items():
+        ok = np.isfinite(snap.x) & np.isfinite(snap.y) & np.isfinite(snap.z) & np.isfinite(snap.hydrostatic)
+        idx = np.nonzero(ok)[0]
+        if len(idx) == 0:
+            continue
+        note = ""
+        if len(idx) > MAX_SCATTER:
+            idx = np.sort(np.random.default_rng(0).choice(idx, MAX_SCATTER, replace=False))
+            note = f", {MAX_SCATTER} of {int(ok.sum())} particles drawn"
+        mats = snap.materials(run.materials)
+        groups = [("all phases", idx)]
+        if len(mats) > 1:
+            groups += [(m, idx[snap.material[idx] == m]) for m in mats]
+        h = snap.hydrostatic[idx] * MPA
+        lim = float(np.percentile(np.abs(h), 99)) or float(np.max(np.abs(h))) or 1.0
+        r = snap.radius[idx]
+        rmax = float(np.nanmax(r)) if len(r) else 1.0
+        base = min(60.0, max(2.0, 40000.0 / len(idx)))
+        spans = [float(np.ptp(a[idx])) for a in (snap.x, snap.y, snap.z)]
+        scale, unit = (1e3, "mm") if max(spans) < 0.1 else (1.0, "m")
+        fig = plt.figure(figsize=(5.5 * len(groups) + 1.0, 5.2))
+        for k, (title, sel) in enumerate(groups):
+            ax = fig.add_subplot(1, len(groups), k + 1, projection="3d")
+            sc = draw.particles_3d(ax, snap.x[sel] * scale, snap.y[sel] * scale, snap.z[sel] * scale,
+                                   snap.hydrostatic[sel] * MPA, snap.radius[sel], lim, rmax, base, spans,
+                                   f"{title} ({len(sel)})")
+            for set_label, c in ((ax.set_xlabel, "x"), (ax.set_ylabel, "y"), (ax.set_zlabel, "z")):
+                set_label(f"{c} [{unit}]", fontsize=7)
+            ax.tick_params(labelsize=6)
+        cb = fig.colorbar(sc, ax=fig.axes, shrink=0.7, pad=0.08)
+        cb.set_label("hydrostatic stress [MPa], tension positive")
+        fig.suptitle(f"Particle hydrostatic stress at the end of '{name}'{note}")
+        plots.save(fig, f"particles_3d_{safe_name(name)}.png",
+                   f"particles coloured by hydrostatic stress, sized by radius, end of '{name}' (cf. paper Figs. 15, 17)")
+    return None
+
+
+# (what, function) in the order the report draws them.
+FIGURES = (("density and temperature", density_temperature), ("macro stresses", macro_stress),
+           ("neck stress histograms", neck_stress), ("particle stress histograms", particle_histograms),
+           ("3D particle views", particles_3d))
