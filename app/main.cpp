@@ -168,7 +168,7 @@ int main(int argc, char** argv) {
     add_set_option(sweep, sweep_options.overrides);
 
     sdem::CalibrateOptions calib_options;
-    int calib_threads = -1, calib_budget = -1;
+    int calib_threads = -1, calib_budget = -1, calib_jobs = -1;
     auto* calibrate = app.add_subcommand("calibrate", "fit case keys to measured targets (docs/calibration.md)");
     calibrate->add_option("case", calib_options.case_path, "case file (TOML)")->required();
     calibrate->add_option("--spec", calib_options.spec_path, "calibration spec (TOML)")->required();
@@ -176,6 +176,10 @@ int main(int argc, char** argv) {
     calibrate->add_option("--threads", calib_threads, "number of threads of each run (0: all cores)")
         ->check(thread_count());
     calibrate->add_option("--budget", calib_budget, "most runs of the optimizer (overrides [optimizer].budget)")
+        ->check(CLI::PositiveNumber);
+    calibrate->add_option("--jobs", calib_jobs,
+                          "runs at once, each in its own process, where the points are known ahead (default: "
+                          "cores / threads of each run, at least 1); the results do not depend on it")
         ->check(CLI::PositiveNumber);
     auto* calib_force =
         calibrate->add_flag("--force", calib_options.force, "overwrite an earlier calibration in the output folder");
@@ -209,6 +213,7 @@ int main(int argc, char** argv) {
         if (*calibrate) {
             if (calib_threads >= 0) calib_options.threads = calib_threads;
             if (calib_budget > 0) calib_options.budget = calib_budget;
+            if (calib_jobs > 0) calib_options.jobs = calib_jobs;
             return sdem::run_calibration(calib_options);
         }
         fmt::print(stderr, "{}", app.help());

@@ -1,5 +1,6 @@
 // `sinterdem calibrate`: known parameters are recovered from targets of their own closed form,
-// the cache makes a resumed calibration repeat no run, trade-offs are flagged, bad specs exit 2.
+// the cache makes a resumed calibration repeat no run, runs at once give the same outputs as one
+// at a time, trade-offs are flagged, bad specs exit 2.
 //
 // The case: two spheres in free fall, no contact, under gravity g for t; the kinetic energy is
 // 0.5 (m_a + m_b) g^2 t^2 exactly (explicit integration of a constant force), and the history's
@@ -55,17 +56,21 @@ class Calibrate : public ::testing::Test {
     void TearDown() override { fs::remove_all(dir_); }
 
     cmd::Result calibrate(const std::string& spec, const std::string& extra = "") {
+        return calibrate_into(out(), spec, extra);
+    }
+    cmd::Result calibrate_into(const fs::path& out, const std::string& spec, const std::string& extra) {
         std::ofstream(dir_ / "calib.toml") << spec;
         return cmd::sinterdem("calibrate " + (dir_ / "case.toml").string() + " --spec " +
-                              (dir_ / "calib.toml").string() + " --out " + out().string() + " --threads 1 " +
+                              (dir_ / "calib.toml").string() + " --out " + out.string() + " --threads 1 " +
                               extra);
     }
     fs::path out() const { return dir_ / "cal"; }
-    int cached_runs() const {
+    int cached_runs(const fs::path& out) const {
         int n = 0;
-        for (const auto& e : fs::directory_iterator(out() / "runs")) n += e.path().extension() == ".json";
+        for (const auto& e : fs::directory_iterator(out / "runs")) n += e.path().extension() == ".json";
         return n;
     }
+    int cached_runs() const { return cached_runs(out()); }
     fs::path dir_;
 };
 
@@ -154,6 +159,39 @@ TEST_F(Calibrate, TwoParametersRecoveredAndResumeRepeatsNoRun) {
     EXPECT_NE(killed.output.find("resumed) -> "), std::string::npos) << killed.output;
     EXPECT_EQ(killed.output.find("-> "), killed.output.rfind("-> ")) << killed.output;  // one run
     EXPECT_EQ(cached_runs(), runs);
+}
+
+// Two runs at once (DIRECT-L's and BOBYQA's first points, the sensitivity runs) write the same
+// table, best case and report as one at a time, run no point that the optimizer does not ask
+// for, and a resumed calibration repeats no run.
+TEST_F(Calibrate, RunsAtOnceGiveTheSameOutputsAsOneAtATime) {
+    const std::string spec = kDensity + kTemperature +
+                             fmt::format(
+                                 "[[target]]\ncolumn = \"kinetic_energy\"\ntime = 0.01\nvalue = {:.17g}\n\n"
+                                 "[[target]]\ncolumn = \"temperature\"\ntime = 0.01\nvalue = 900.0\n\n",
+                                 kinetic_energy(3000.0, 0.01)) +
+                             "[optimizer]\nmethod = \"global\"\nxtol = 1e-3\n";
+    const int want = cmd::system_python_has_matplotlib() ? 0 : 1;
+    const fs::path one = dir_ / "one", two = dir_ / "two";
+    const cmd::Result a = calibrate_into(one, spec, "--budget 14 --jobs 1");
+    ASSERT_EQ(a.code, want) << a.output;
+    const cmd::Result b = calibrate_into(two, spec, "--budget 14 --jobs 2");
+    ASSERT_EQ(b.code, want) << b.output;
+    for (const char* file : {"calibration.csv", "best.toml", "calibration.md"}) {
+        EXPECT_FALSE(cmd::read_text(one / file).empty()) << file;
+        EXPECT_EQ(cmd::read_text(one / file), cmd::read_text(two / file)) << file;
+    }
+    const auto rows = cmd::read_csv(two / "calibration.csv");
+    ASSERT_GT(rows.size(), 10u);  // 7 global, 7 local (less any point asked twice), 2 sensitivity
+    EXPECT_EQ(cached_runs(two), static_cast<int>(rows.size()));
+    EXPECT_EQ(cached_runs(one), static_cast<int>(rows.size()));
+
+    const cmd::Result again = calibrate_into(two, spec, "--budget 14 --jobs 2 --resume");
+    ASSERT_EQ(again.code, want) << again.output;
+    EXPECT_EQ(again.output.find("-> "), std::string::npos) << again.output;  // no run started
+    EXPECT_EQ(cached_runs(two), static_cast<int>(rows.size()));
+    EXPECT_EQ(cmd::read_text(one / "calibration.csv"), cmd::read_text(two / "calibration.csv"));
+    EXPECT_NE(cmd::read_text(two / "calibration.md").find("(0 new this time"), std::string::npos);
 }
 
 // Density and gravity enter the kinetic energy only as m g^2: the targets fix their combination,

@@ -1,11 +1,17 @@
 #include "sinterdem/study/calibrate.hpp"
 
 #include <nlopt.h>
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
 
 #include <algorithm>
+#include <cerrno>
+#include <chrono>
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
+#include <cstring>
 #include <exception>
 #include <filesystem>
 #include <fstream>
@@ -15,6 +21,7 @@
 #include <set>
 #include <sstream>
 #include <stdexcept>
+#include <thread>
 #include <vector>
 
 #include <fmt/format.h>
@@ -453,6 +460,105 @@ History read_history(const fs::path& file) {
     return h;
 }
 
+// Runs C; a checkpoint that cannot be resumed (damaged) starts the run afresh.
+int run_resuming(const Case& c, RunOptions ro) {
+    try {
+        return run_case(c, ro);
+    } catch (const InputError&) {
+        if (!ro.resume) throw;
+        ro.resume = false;
+        ro.force = true;
+        return run_case(c, ro);
+    }
+}
+
+// Starts C in a child process of its own process group (a terminal's Ctrl-C reaches it only as
+// passed on by the parent, once) and returns its id; the child exits with the run's code.
+pid_t start_run_process(const Case& c, const RunOptions& ro) {
+    std::fflush(nullptr);
+    const pid_t pid = ::fork();
+    if (pid < 0)
+        throw RuntimeFailure(fmt::format("cannot start a process for the run in {}: {}", ro.out_dir,
+                                         std::strerror(errno)));
+    if (pid == 0) {
+        ::setpgid(0, 0);
+        int code = kExitRuntime;
+        try {
+            code = run_resuming(c, ro);
+        } catch (const InputError& e) {
+            fmt::print(stderr, "sinterdem: {}\n", e.what());
+            code = kExitInput;
+        } catch (const std::exception& e) {
+            fmt::print(stderr, "sinterdem: the run in {} failed: {}\n", ro.out_dir, e.what());
+        }
+        std::fflush(nullptr);
+        ::_exit(code);
+    }
+    ::setpgid(pid, pid);
+    return pid;
+}
+
+// A run for a child process, and the progress line printed when it starts.
+struct ProcessRun {
+    Case c;
+    RunOptions options;
+    std::string announce;
+};
+
+// Runs each in its own process, at most JOBS at once, started in the order given; returns their
+// exit codes (-1: not started, a signal came first). A signal stops the starting of runs and is
+// passed on to the running ones, which stop at their checkpoints.
+std::vector<int> run_processes(const std::vector<ProcessRun>& runs, int jobs, bool quiet) {
+    std::vector<int> codes(runs.size(), -1);
+    std::map<pid_t, std::size_t> running;
+    std::size_t next = 0;
+    bool passed_on = false;
+    for (;;) {
+        while (!pending_interrupt() && static_cast<int>(running.size()) < jobs && next < runs.size()) {
+            if (!quiet) fmt::print(stderr, "{}", runs[next].announce);
+            running[start_run_process(runs[next].c, runs[next].options)] = next;
+            ++next;
+        }
+        if (running.empty()) break;
+        bool reaped = false;
+        for (auto it = running.begin(); it != running.end();) {
+            int status = 0;
+            const pid_t r = ::waitpid(it->first, &status, WNOHANG);
+            if (r == it->first || (r < 0 && errno == ECHILD)) {
+                codes[it->second] = r < 0                ? kExitRuntime
+                                    : WIFEXITED(status)   ? WEXITSTATUS(status)
+                                    : WIFSIGNALED(status) ? 128 + WTERMSIG(status)
+                                                          : kExitRuntime;
+                it = running.erase(it);
+                reaped = true;
+            } else {
+                ++it;
+            }
+        }
+        if (const int signal = pending_interrupt(); signal && !passed_on) {
+            for (const auto& [pid, k] : running) ::kill(pid, signal);
+            passed_on = true;
+        }
+        if (!reaped) std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    }
+    return codes;
+}
+
+// The first points an NLopt method asks for, recorded by a dry run that answers 0 and stops
+// after LIMIT points.
+struct PointRecorder {
+    std::vector<std::vector<double>> points;
+    std::size_t limit = 0;
+    nlopt_opt opt = nullptr;
+};
+
+double record_point(unsigned n, const double* u, double*, void* data) {
+    auto* r = static_cast<PointRecorder*>(data);
+    r->points.emplace_back(u, u + n);
+    if (r->points.size() >= r->limit) nlopt_force_stop(r->opt);
+    return 0.0;
+}
+
 class Calibration {
   public:
     Calibration(const CalibrateOptions& o, Spec spec) : o_(o), s_(std::move(spec)), dir_(o.out_dir) {}
@@ -478,7 +584,17 @@ class Calibration {
         return c;
     }
 
+    // A point: its physical values, the overrides of its run and the hash that names it.
+    struct Point {
+        std::vector<double> x;
+        std::vector<std::string> overrides;
+        std::string hash;
+    };
+    Point point_at(const std::vector<double>& u) const;
+    RunOptions run_options(const fs::path& run_dir) const;
+
     void validate();
+    void prefetch(const std::vector<std::vector<double>>& points, const std::string& phase);
     Evaluation evaluate(const std::vector<double>& u, const std::string& phase);
     void score(const fs::path& run_dir, Evaluation& e);
     void write_table();
@@ -498,6 +614,9 @@ class Calibration {
     std::vector<Evaluation> evals_;
     std::map<std::string, std::size_t> seen_;  // hash -> first evaluation
     int runs_done_ = 0, cache_hits_ = 0;
+    int jobs_ = 1;
+    int case_threads_ = 0;               // [simulation].threads of the case
+    std::set<std::string> prefetched_;   // hashes run ahead this time (they count as new runs)
     bool columns_checked_ = false;
     std::exception_ptr error_;
     nlopt_opt current_ = nullptr;
@@ -512,6 +631,7 @@ void Calibration::validate() {
     // The case, the overrides and every parameter key resolve before any run: each key at both of
     // its bounds, so that a key the reader does not know or whose value is not a number stops here.
     const Case base = read_case(o_.case_path, s_.overrides, "calibrate");
+    case_threads_ = base.simulation.threads;
     if (s_.stop_after && std::none_of(base.stages.begin(), base.stages.end(),
                                       [&](const StageConfig& st) { return st.name == *s_.stop_after; })) {
         std::string names;
@@ -706,16 +826,72 @@ std::optional<Evaluation> Calibration::read_record(const std::string& hash, cons
     return e;
 }
 
-Evaluation Calibration::evaluate(const std::vector<double>& u, const std::string& phase) {
-    std::vector<double> x(u.size());
-    for (std::size_t i = 0; i < u.size(); ++i) x[i] = to_physical(s_.parameters[i], u[i]);
-    const std::vector<std::string> overrides = overrides_for(x);
+Calibration::Point Calibration::point_at(const std::vector<double>& u) const {
+    Point p;
+    p.x.resize(u.size());
+    for (std::size_t i = 0; i < u.size(); ++i) p.x[i] = to_physical(s_.parameters[i], u[i]);
+    p.overrides = overrides_for(p.x);
     // The hash covers everything a run depends on: the case file's text, the overrides (the
     // spec's and the fitted values, printed exactly) and the stage the runs stop after.
     std::string key = case_text_ + "\n--\n" + fs::absolute(o_.case_path).lexically_normal().string() + "\n";
-    for (const std::string& ov : overrides) key += ov + "\n";
+    for (const std::string& ov : p.overrides) key += ov + "\n";
     key += "stop_after=" + s_.stop_after.value_or("") + "\n";
-    const std::string hash = hex64(fnv1a(key));
+    p.hash = hex64(fnv1a(key));
+    return p;
+}
+
+RunOptions Calibration::run_options(const fs::path& run_dir) const {
+    RunOptions ro;
+    ro.out_dir = run_dir.string();
+    ro.threads = o_.threads;
+    ro.quiet = true;
+    std::error_code ec;
+    ro.resume = fs::exists(run_dir / kCheckpointPath, ec);
+    ro.force = !ro.resume;
+    return ro;
+}
+
+void Calibration::prefetch(const std::vector<std::vector<double>>& points, const std::string& phase) {
+    // Points the optimizer is known to ask next are run ahead, jobs_ at once, into the cache;
+    // evaluate() then reads them in the optimizer's order, so the table is the same for any jobs_.
+    if (jobs_ < 2) return;
+    std::vector<std::pair<Point, std::vector<double>>> todo;
+    std::vector<ProcessRun> runs;
+    std::set<std::string> queued;
+    std::size_t row = evals_.size();
+    for (const std::vector<double>& u : points) {
+        Point p = point_at(u);
+        if (seen_.count(p.hash) || !queued.insert(p.hash).second) continue;
+        ++row;
+        if (read_record(p.hash, u)) continue;
+        const fs::path run_dir = dir_ / "runs" / p.hash;
+        ProcessRun r{case_for(p.overrides), run_options(run_dir), ""};
+        r.announce = fmt::format("sinterdem calibrate: run {} ({}{}) -> {}\n", row, phase,
+                                 r.options.resume ? ", resumed" : "", run_dir.string());
+        runs.push_back(std::move(r));
+        todo.emplace_back(std::move(p), u);
+    }
+    if (todo.size() < 2) return;  // nothing to share: evaluate() runs it
+    const std::vector<int> codes = run_processes(runs, jobs_, o_.quiet);
+    for (std::size_t k = 0; k < todo.size(); ++k) {
+        if (codes[k] != kExitOk) continue;  // evaluate() runs it again in turn and reports it
+        Evaluation e;
+        e.hash = todo[k].first.hash;
+        e.u = todo[k].second;
+        try {
+            score(dir_ / "runs" / e.hash, e);
+        } catch (const RuntimeFailure&) {
+            continue;  // reported by evaluate() in turn
+        }
+        write_record(e);
+        prefetched_.insert(e.hash);
+    }
+}
+
+Evaluation Calibration::evaluate(const std::vector<double>& u, const std::string& phase) {
+    const Point p = point_at(u);
+    const std::vector<double>& x = p.x;
+    const std::string& hash = p.hash;
     if (const auto it = seen_.find(hash); it != seen_.end()) {
         Evaluation e = evals_[it->second];
         e.phase = phase;
@@ -727,32 +903,28 @@ Evaluation Calibration::evaluate(const std::vector<double>& u, const std::string
     const fs::path run_dir = dir_ / "runs" / hash;
     std::optional<Evaluation> cached = read_record(hash, u);
     Evaluation e;
-    if (cached) {
+    if (cached && prefetched_.count(hash)) {
+        e = *cached;  // run ahead this time
+        ++runs_done_;
+    } else if (cached) {
         e = *cached;
         e.cached = true;
         ++cache_hits_;
     } else {
-        const Case c = case_for(overrides);
-        RunOptions ro;
-        ro.out_dir = run_dir.string();
-        ro.threads = o_.threads;
-        ro.quiet = true;
-        std::error_code ec;
-        ro.resume = fs::exists(run_dir / kCheckpointPath, ec);
-        ro.force = !ro.resume;
-        if (!o_.quiet)
-            fmt::print(stderr, "sinterdem calibrate: run {} ({}{}) -> {}\n", evals_.size() + 1, phase,
-                       ro.resume ? ", resumed" : "", run_dir.string());
+        const Case c = case_for(p.overrides);
+        const RunOptions ro = run_options(run_dir);
+        const std::string announce = fmt::format("sinterdem calibrate: run {} ({}{}) -> {}\n", evals_.size() + 1,
+                                                 phase, ro.resume ? ", resumed" : "", run_dir.string());
         int code = kExitOk;
-        try {
-            code = run_case(c, ro);
-        } catch (const InputError& ex) {
-            if (!ro.resume) throw;
-            // A checkpoint that cannot be resumed (damaged): the run starts afresh.
-            ro.resume = false;
-            ro.force = true;
-            (void)ex;
-            code = run_case(c, ro);
+        if (jobs_ > 1) {
+            // In a process of its own, so that this one never starts OpenMP threads and can fork.
+            code = run_processes({ProcessRun{c, ro, announce}}, 1, o_.quiet)[0];
+            if (code < 0) throw Interrupted{interrupt_exit_code(pending_interrupt())};
+            if (code == kExitInput)
+                throw InputError(fmt::format("the run in {} stopped on bad input (above)", run_dir.string()));
+        } else {
+            if (!o_.quiet) fmt::print(stderr, "{}", announce);
+            code = run_resuming(c, ro);
         }
         if (code == kExitSigint || code == kExitSigterm) throw Interrupted{code};
         if (code != kExitOk)
@@ -816,13 +988,11 @@ void Calibration::optimize() {
     const int budget = o_.budget.value_or(s_.budget);
     int local_budget = budget;
     nlopt_srand(20240501);  // fixed seed: a stochastic method would repeat its sequence
-    auto run_method = [&](nlopt_algorithm algorithm, int maxeval, bool global) {
+    auto make = [&](nlopt_algorithm algorithm, int maxeval, bool global, nlopt_func f, void* data) {
         nlopt_opt opt = nlopt_create(algorithm, n);
-        current_ = opt;
-        phase_ = global ? "global" : "local";
         nlopt_set_lower_bounds(opt, lb.data());
         nlopt_set_upper_bounds(opt, ub.data());
-        nlopt_set_min_objective(opt, &Calibration::objective_thunk, this);
+        nlopt_set_min_objective(opt, f, data);
         nlopt_set_maxeval(opt, maxeval);
         nlopt_set_xtol_abs1(opt, s_.xtol);
         if (!global) {
@@ -830,6 +1000,26 @@ void Calibration::optimize() {
             for (unsigned i = 0; i < n; ++i) step[i] = std::min(0.25, std::max(u[i], 1.0 - u[i]) / 2.0);
             nlopt_set_initial_step(opt, step.data());
         }
+        return opt;
+    };
+    auto run_method = [&](nlopt_algorithm algorithm, int maxeval, bool global) {
+        phase_ = global ? "global" : "local";
+        if (jobs_ > 1) {
+            // The first 2n + 1 points of BOBYQA (its first quadratic model: the start and a step
+            // either way along each axis) and of DIRECT-L (the centre and a third either way along
+            // each axis) do not depend on the values found there: a dry run with the same settings
+            // names them, and they are run ahead.
+            PointRecorder r;
+            r.limit = std::min<std::size_t>(static_cast<std::size_t>(maxeval), 2 * n + 1);
+            r.opt = make(algorithm, maxeval, global, &record_point, &r);
+            std::vector<double> u0 = u;
+            double f0 = 0.0;
+            nlopt_optimize(r.opt, u0.data(), &f0);
+            nlopt_destroy(r.opt);
+            prefetch(r.points, phase_);
+        }
+        nlopt_opt opt = make(algorithm, maxeval, global, &Calibration::objective_thunk, this);
+        current_ = opt;
         double f = 0.0;
         nlopt_optimize(opt, u.data(), &f);
         nlopt_destroy(opt);
@@ -853,11 +1043,16 @@ void Calibration::sensitivity() {
     jac_.assign(n, {});
     dvalue_.assign(n, {});
     phase_ = "sensitivity";
+    std::vector<std::vector<double>> points(n, best.u);
+    std::vector<double> steps(n);
     for (std::size_t i = 0; i < n; ++i) {
-        std::vector<double> u = best.u;
-        const double h = u[i] + s_.sensitivity_step <= 1.0 ? s_.sensitivity_step : -s_.sensitivity_step;
-        u[i] += h;
-        const Evaluation e = evaluate(u, phase_);
+        steps[i] = best.u[i] + s_.sensitivity_step <= 1.0 ? s_.sensitivity_step : -s_.sensitivity_step;
+        points[i][i] += steps[i];
+    }
+    prefetch(points, phase_);
+    for (std::size_t i = 0; i < n; ++i) {
+        const double h = steps[i];
+        const Evaluation e = evaluate(points[i], phase_);
         for (std::size_t k = 0; k < e.residuals.size(); ++k)
             jac_[i].push_back((e.residuals[k] - best.residuals[k]) / h);
         for (std::size_t k = 0; k < e.values.size(); ++k)
@@ -1005,6 +1200,10 @@ bool holds_results(const fs::path& dir) {
 int Calibration::run() {
     validate();
     case_text_ = read_text(o_.case_path);
+    // Runs at once: as many as the cores hold at the threads of each run (0: all cores).
+    const int threads = o_.threads.value_or(case_threads_);
+    const int cores = std::max(1, static_cast<int>(std::thread::hardware_concurrency()));
+    jobs_ = o_.jobs.value_or(threads == 0 ? 1 : std::max(1, cores / threads));
     std::error_code ec;
     if (o_.force && o_.resume) throw InputError("--force and --resume cannot be combined");
     if (fs::exists(dir_ / "history.csv", ec))
@@ -1065,6 +1264,7 @@ int Calibration::run() {
 
 int run_calibration(const CalibrateOptions& options) {
     if (options.budget && *options.budget < 1) throw InputError("--budget: expected at least 1 run");
+    if (options.jobs && *options.jobs < 1) throw InputError("--jobs: expected at least 1 run at once");
     Calibration c(options, read_spec(options.spec_path));
     return c.run();
 }

@@ -2,6 +2,9 @@
 // bounds) so that the runs match measured targets (history.csv values or curves, summary.json
 // values), with NLopt's derivative-free methods over a normalized parameter space. Every run is
 // cached under DIR/runs/ by the hash of what it was run with, so --resume repeats no finished run.
+// With --jobs J > 1 the runs whose points are known ahead (the first points of each optimizer
+// phase, the sensitivity runs) go J at a time, each in its own process; the table and the report
+// are the same for any J.
 // The spec file, the objective and the outputs are described in docs/calibration.md.
 #pragma once
 
@@ -16,6 +19,7 @@ struct CalibrateOptions {
     std::string out_dir;
     std::optional<int> threads;  // passed to every run
     std::optional<int> budget;   // --budget: overrides [optimizer].budget
+    std::optional<int> jobs;     // --jobs: runs at once; default max(1, cores / threads per run)
     bool force = false;
     bool resume = false;
     bool quiet = false;
