@@ -15,13 +15,15 @@ option(SINTERDEM_TESTS "Build the tests" ON)
 option(SINTERDEM_BENCH "Build the micro-benchmarks" ON)
 option(SINTERDEM_FUZZ "Build the libFuzzer targets (clang only; tools/fuzz.sh)" OFF)
 
-# Instruction set. The results do not depend on it: no fused multiply-adds anywhere
-# (-ffp-contract=off; they round differently) and no reassociation (no -ffast-math), so every
-# build computes the same IEEE operations in the same order, and a run gives the same numbers to
-# the bit on any x86-64 processor (.ci/run compares a portable build with this one). What the level
-# changes is speed: x86-64-v4 (AVX-512) gives the force pass 32 vector registers and 8 lanes
-# (docs/performance.md). "auto" takes the highest level the building machine runs; set
-# SINTERDEM_CPU=x86-64 for a binary that runs on any x86-64 processor.
+# Instruction set of the code outside the kernels that have a build per instruction set
+# (cmake/SinterdemIsa.cmake: those are chosen at run time, in every build). The results depend on
+# neither: no fused multiply-adds anywhere (-ffp-contract=off; they round differently) and no
+# reassociation (no -ffast-math), so every build computes the same IEEE operations in the same
+# order, and a run gives the same numbers to the bit on any x86-64 processor (tools/isa_check.sh
+# compares a portable build and every kernel path with this one). What the level changes is speed:
+# x86-64-v4 (AVX-512) gives the force pass 32 vector registers (docs/performance.md). "auto" takes
+# the highest level the building machine runs; set SINTERDEM_CPU=x86-64 for a binary that runs on
+# any x86-64 processor (it still takes the AVX2 and AVX-512 kernels where the processor has them).
 set(SINTERDEM_CPU "auto" CACHE STRING "Instruction set: auto, x86-64, x86-64-v2, x86-64-v3 or x86-64-v4")
 set(sinterdem_march "")
 if(CMAKE_SYSTEM_PROCESSOR MATCHES "x86_64|AMD64")
@@ -66,15 +68,12 @@ endif()
 set(CMAKE_CXX_FLAGS_RELEASE "-O3 -DNDEBUG")
 
 file(GLOB_RECURSE SINTERDEM_SOURCES CONFIGURE_DEPENDS src/sinterdem/*.cpp)
-# The batched contact law is built twice, at the build's instruction set and with AVX2 added (chosen
-# at run time, so a portable build still uses AVX2 where the processor has it). Neither flag changes
-# a result: no errno from sqrt, and no assumption that floating-point exceptions trap, which lets
-# the branches of the law become selects. No FMA (it rounds differently).
-set_source_files_properties(src/sinterdem/contact/frictional_batch_base.cpp PROPERTIES
-  COMPILE_OPTIONS "-fno-math-errno;-fno-trapping-math")
-set_source_files_properties(src/sinterdem/contact/frictional_batch_avx2.cpp PROPERTIES
-  COMPILE_OPTIONS "-mavx2;-fno-math-errno;-fno-trapping-math")
 add_library(sinterdem_lib STATIC ${SINTERDEM_SOURCES})
+# Files named *_base.cpp, *_avx2.cpp and *_avx512.cpp: kernels for one instruction set each, all
+# built, chosen at run time.
+list(APPEND CMAKE_MODULE_PATH ${PROJECT_SOURCE_DIR}/cmake)
+include(SinterdemIsa)
+sinterdem_isa_variants(sinterdem_lib)
 target_include_directories(sinterdem_lib PUBLIC src)
 target_link_libraries(sinterdem_lib PUBLIC OpenMP::OpenMP_CXX fmt::fmt nlohmann_json::nlohmann_json
   tomlplusplus::tomlplusplus PRIVATE NLopt::nlopt sinterdem_warnings)

@@ -11,6 +11,7 @@
 #include "sinterdem/contact/frictional_batch.hpp"
 #include "sinterdem/contact/hertz_mindlin.hpp"
 #include "sinterdem/contact/sintering.hpp"
+#include "sinterdem/simd/isa.hpp"
 
 static void BM_HertzMindlinContact(benchmark::State& state) {
     sdem::PairParameters p{103.5e9, 39.0e9, 0.3, 0.2};
@@ -28,13 +29,15 @@ static void BM_HertzMindlinContact(benchmark::State& state) {
 BENCHMARK(BM_HertzMindlinContact);
 
 // A full batch of frictional contacts (a third of them sliding), re-evaluated each iteration
-// (items: contacts). state.range(0): 0 = baseline build, 1 = AVX2 build.
+// (items: contacts). state.range(0): the build, 0 = baseline, 1 = AVX2, 2 = AVX-512 (simd/isa.hpp).
 static void BM_FrictionalBatch(benchmark::State& state) {
-    if (state.range(0) == 1 && !sdem::detail::has_avx2()) {
-        state.SkipWithError("no AVX2 on this processor");
+    const auto isa = static_cast<sdem::simd::Isa>(state.range(0));
+    if (isa > sdem::simd::cpu_isa()) {
+        state.SkipWithError("this processor lacks the instruction set");
         return;
     }
-    auto kernel = state.range(0) == 1 ? sdem::detail::frictional_batch_avx2 : sdem::detail::frictional_batch_base;
+    const sdem::simd::ScopedIsa use(isa);
+    auto kernel = sdem::evaluate_frictional_batch;
     sdem::FrictionalBatch b;
     b.count = sdem::FrictionalBatch::kSize;
     std::mt19937_64 rng(7);
@@ -55,7 +58,7 @@ static void BM_FrictionalBatch(benchmark::State& state) {
     }
     state.SetItemsProcessed(static_cast<std::int64_t>(state.iterations()) * b.count);
 }
-BENCHMARK(BM_FrictionalBatch)->Arg(0)->Arg(1);
+BENCHMARK(BM_FrictionalBatch)->Arg(0)->Arg(1)->Arg(2);
 
 // state.range(0) = 10 log10 β: 4096 independent NiAl necks (E* 103.5 GPa, R* 2.5 µm, dt 10 ms)
 // with β spread over a factor 4 around the value, stepped each iteration (items: Maxwell steps).

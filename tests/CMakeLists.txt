@@ -24,3 +24,13 @@ if(SINTERDEM_OBJDUMP)
       $<TARGET_FILE:sinterdem> $<TARGET_FILE:test_unit> $<TARGET_FILE:test_physics>)
   set_tests_properties(Build.NoFusedMultiplyAdd PROPERTIES LABELS unit)
 endif()
+
+# The kernels built for one instruction set each (cmake/SinterdemIsa.cmake) take nothing from a
+# header that the linker could share with code built for another (src/sinterdem/simd/README.md).
+find_program(SINTERDEM_NM NAMES ${CMAKE_NM} nm)
+if(SINTERDEM_NM)
+  add_test(NAME Build.IsaKernelsShareNoCode
+    COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/support/isa_kernels_share_no_code.sh ${SINTERDEM_NM}
+      $<TARGET_FILE:sinterdem_lib>)
+  set_tests_properties(Build.IsaKernelsShareNoCode PROPERTIES LABELS unit)
+endif()

@@ -1,6 +1,6 @@
 // The batched frictional law (contact/frictional_batch.hpp) against the scalar laws of
-// contact/hertz_mindlin.hpp and the contact geometry of the engine: equal to the bit, for the
-// baseline build and for the AVX2 build where the processor has it, over random contacts that
+// contact/hertz_mindlin.hpp and the contact geometry of the engine: equal to the bit, for its
+// build for every instruction set the processor runs (simd/isa.hpp), over random contacts that
 // stick, slide, separate fast enough to clip the normal force, and start without history.
 #include <gtest/gtest.h>
 
@@ -13,6 +13,8 @@
 #include "sinterdem/contact/frictional_batch.hpp"
 #include "sinterdem/contact/hertz_mindlin.hpp"
 #include "sinterdem/engine/frictional_sweep.hpp"
+#include "sinterdem/simd/isa.hpp"
+#include "support/every_isa.hpp"
 
 namespace {
 
@@ -138,12 +140,10 @@ void check(void (*kernel)(sdem::FrictionalBatch&, double)) {
     EXPECT_GT(clipped, 100);
 }
 
-TEST(FrictionalBatch, BaselineBuildEqualsTheScalarLawsToTheBit) { check(sdem::detail::frictional_batch_base); }
-
-TEST(FrictionalBatch, Avx2BuildEqualsTheScalarLawsToTheBit) {
-    if (!sdem::detail::has_avx2()) GTEST_SKIP() << "no AVX2 on this processor";
-    check(sdem::detail::frictional_batch_avx2);
-}
+// The build evaluate_frictional_batch takes for the instruction set (base: baseline x86-64).
+using FrictionalBatchBuild = EveryIsa;
+TEST_P(FrictionalBatchBuild, EqualsTheScalarLawsToTheBit) { check(sdem::evaluate_frictional_batch); }
+INSTANTIATE_TEST_SUITE_P(Isa, FrictionalBatchBuild, ::testing::ValuesIn(sdem::simd::kIsas), isa_test_name);
 
 // The vector sweep (engine/frictional_sweep.hpp) over a run of pairs whose count is not a multiple
 // of the batch, against the scalar path applied pair by pair in pair order: a contact test on
@@ -151,7 +151,9 @@ TEST(FrictionalBatch, Avx2BuildEqualsTheScalarLawsToTheBit) {
 // (their slots hold a stale value), one set of pair parameters per pair of materials, the late
 // pairs' j torques kept apart; slots of pairs that do not touch stay as they were.
 TEST(FrictionalSweep, EqualsTheScalarPathPairByPair) {
-    if (!sdem::frictional_sweep_available()) GTEST_SKIP() << "this build has no vector sweep (no AVX-512)";
+    if (sdem::simd::cpu_isa() < sdem::simd::Isa::avx512) GTEST_SKIP() << "the vector sweep needs AVX-512";
+    const sdem::simd::ScopedIsa isa(sdem::simd::Isa::avx512);
+    ASSERT_TRUE(sdem::frictional_sweep_available());
     const double dt = 1e-9;
     std::mt19937_64 rng(20261214);
     std::uniform_real_distribution<double> unit(0.0, 1.0), sym(-1.0, 1.0);

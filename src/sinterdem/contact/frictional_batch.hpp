@@ -1,9 +1,9 @@
 // The frictional contact law (hertz_mindlin.hpp) for a batch of contacts at once, one array per
-// quantity, so the compiler can evaluate several contacts per instruction (at the build's
-// instruction set, CMakeLists.txt, with an AVX2 build beside it that is chosen at run time where
-// the processor has it: a portable build still gets AVX2). Every lane does exactly the operations of
+// quantity, so the compiler can evaluate several contacts per instruction: built for baseline
+// x86-64, AVX2 and AVX-512 in every build, and the widest the processor runs is chosen at run time
+// (simd/isa.hpp; SINTERDEM_ISA sets a lower one). Every lane does exactly the operations of
 // kelvin_voigt_normal_root and mindlin_coulomb_tangential_root, in the same order, with the
-// branches as selects: the results equal the scalar laws' to the bit on either path
+// branches as selects: the results equal the scalar laws' to the bit on every path
 // (test_frictional_batch checks it), so they do not depend on the processor either.
 #pragma once
 
@@ -32,10 +32,10 @@ struct alignas(64) FrictionalBatch {
 void evaluate_frictional_batch(FrictionalBatch& b, double dt);
 
 namespace detail {
-// The two builds of the kernel, for the tests.
+// The builds of the kernel (frictional_batch_<isa>.cpp, one text: frictional_batch_kernel.inc).
 void frictional_batch_base(FrictionalBatch& b, double dt);
 void frictional_batch_avx2(FrictionalBatch& b, double dt);
-bool has_avx2();
+void frictional_batch_avx512(FrictionalBatch& b, double dt);
 }  // namespace detail
 
 }  // namespace sdem

@@ -1,6 +1,6 @@
 // Body of the batched frictional law, compiled once per instruction set (frictional_batch_*.cpp).
 // Only builtins and local code here: nothing with external linkage may come from a header, or
-// the linker could pick a copy built for the wider instruction set. Kept operation for operation
+// the linker could pick a copy built for the wider instruction set (src/sinterdem/simd/README.md). Kept operation for operation
 // equal to hertz_mindlin.hpp (and the geometry of Simulation::compute_forces).
 
 void SDEM_BATCH_KERNEL(FrictionalBatch& b, double dt) {
