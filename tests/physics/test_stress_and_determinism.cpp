@@ -22,6 +22,7 @@
 #include "sinterdem/core/parallel.hpp"
 #include "sinterdem/engine/frictional_sweep.hpp"
 #include "sinterdem/engine/simulation.hpp"
+#include "support/every_isa.hpp"
 #include "support/rig.hpp"
 
 namespace {
@@ -735,26 +736,28 @@ TEST(Determinism, LayerSweepIsBitIdenticalForOneTwoAndThreeThreads) {
     omp_set_num_threads(saved);
 }
 
-// The vector sweep of frictional layers (AVX-512 builds, frictional_sweep.hpp) against the
-// pair-by-pair path every build has: the same bits after 300 steps with rebuilds, on one and two
+// The force pass and pair-list build of each wider instruction set (simd/isa.hpp) against the base
+// path every processor has: for AVX-512 the vector sweep of frictional layers
+// (frictional_sweep.hpp), the AVX-512 batched law and candidate test; for AVX2 the pair-by-pair
+// path with the AVX2 batched law. The same bits after 300 steps with rebuilds, on one and two
 // threads, for a periodic lattice of one material (the batch's parameters filled once) and of two
 // (filled per contact), and for spheres thrown about between walls under gravity, whose pairs
 // part and touch again between builds (a history that should have been dropped would show). The
 // pair contacts are compared too: touching flags, forces, histories and elastic forces.
-TEST(ForcePass, VectorSweepEqualsThePairByPairPath) {
-    if (!sdem::frictional_sweep_available()) GTEST_SKIP() << "this build has no vector sweep (no AVX-512)";
+using ForcePassOnEveryIsa = EveryIsa;
+TEST_P(ForcePassOnEveryIsa, EqualsTheBasePathToTheBit) {
+    EXPECT_EQ(sdem::frictional_sweep_available(), GetParam() == sdem::simd::Isa::avx512);
     struct Run {
         Snapshot state;
         std::vector<std::uint8_t> touching;
         std::vector<Vec3> force, tangential;
         std::vector<double> elastic;
     };
-    const auto run = [](const sdem::Case& c, bool vector) {
-        sdem::detail::enable_frictional_sweep(vector);
+    const auto run = [](const sdem::Case& c, sdem::simd::Isa isa) {
+        const sdem::simd::ScopedIsa use(isa);
         sdem::Simulation sim(c);
         const double dt = sim.critical_time_step();
         for (int k = 0; k < 300; ++k) sim.advance(dt);
-        sdem::detail::enable_frictional_sweep(true);
         const auto& pc = sim.pair_contacts();
         Run r{snapshot_of(sim), pc.touching, {}, {}, {}};
         for (std::size_t k = 0; k < pc.touching.size(); ++k) {
@@ -777,7 +780,7 @@ TEST(ForcePass, VectorSweepEqualsThePairByPairPath) {
         }
         for (const int threads : {1, 2}) {
             omp_set_num_threads(threads);
-            const Run vec = run(c, true), ref = run(c, false);
+            const Run vec = run(c, GetParam()), ref = run(c, sdem::simd::Isa::base);
             ASSERT_GT(ref.state.builds, 1u);
             ASSERT_GT(ref.force.size(), 50u);
             std::printf("    %s, %d thread(s): %zu touching pairs, %llu builds\n", name, threads, ref.force.size(),
@@ -801,5 +804,7 @@ TEST(ForcePass, VectorSweepEqualsThePairByPairPath) {
     }
     omp_set_num_threads(saved);
 }
+INSTANTIATE_TEST_SUITE_P(Isa, ForcePassOnEveryIsa, ::testing::Values(sdem::simd::Isa::avx2, sdem::simd::Isa::avx512),
+                         isa_test_name);
 
 }  // namespace

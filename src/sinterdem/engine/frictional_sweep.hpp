@@ -1,18 +1,19 @@
 // The force pass over a run of pairs that are all frictional (no neck, no bond, no sintering pair
-// active), for processors with AVX-512: the batched law's inputs are built eight pairs at a time
-// from the particles' packed rows (KinematicRow) with vector loads and transposes, instead of
-// being copied value by value into the batch, and its outputs go back to the pair arrays with
-// masked vector stores. The law and its sources are hertz_mindlin.hpp's (paper Eq. 1-2, Mindlin
-// and Coulomb); signs as there: n points from i to j, the stored force is the one on i.
+// active), for processors with AVX-512 (every build has it, chosen at run time): the batched
+// law's inputs are built eight pairs at a time from the particles' packed rows (KinematicRow) with
+// vector loads and transposes, instead of being copied value by value into the batch, and its
+// outputs go back to the pair arrays with masked vector stores. The law and its sources are
+// hertz_mindlin.hpp's (paper Eq. 1-2, Mindlin and Coulomb); signs as there: n points from i to j,
+// the stored force is the one on i.
 //
 // Every pair of the run goes into the batch, touching or not (the law's lanes are independent, so
 // the lanes of pairs that do not touch are computed and thrown away); only the touching ones are
 // stored and added to their particles, in pair order. Each number is computed by the same
 // operations in the same order as in Simulation::compute_forces' value-by-value path (the geometry
 // there, the law in frictional_batch_kernel.inc), so the results are equal to the bit, whichever
-// path a build takes (test_frictional_batch: FrictionalSweep.EqualsTheScalarPathPairByPair;
+// path a run takes (test_frictional_batch: FrictionalSweep.EqualsTheScalarPathPairByPair;
 // test_stress_and_determinism: ForcePass.VectorSweepEqualsThePairByPairPath; tools/isa_check.sh
-// compares a portable build with a native one).
+// compares every instruction set of the processor and a portable build with a native one).
 #pragma once
 
 #include <cstdint>
@@ -82,17 +83,21 @@ struct FrictionalSweep {
     Vec3* torque_late = nullptr;
 };
 
-// Whether this build has the vector sweep (it needs AVX-512 F, VL, BW, DQ and BMI2 at build time)
-// and it is not switched off.
+// Whether the vector sweep runs: on processors with AVX-512, unless the kernels' instruction set
+// is set lower (simd/isa.hpp: SINTERDEM_ISA, simd::use_isa), as the tests do to compare it with
+// the pair-by-pair path.
 bool frictional_sweep_available();
 
-namespace detail {
-// Switches the vector sweep off and on, so that the tests can compare it with the pair-by-pair path.
-void enable_frictional_sweep(bool on);
-}  // namespace detail
-
-// Pairs [k_begin, k_end), every one frictional: contact test, law, stores, and the sums (a pair whose partner is >= late_from keeps j's force and torque for pass 2).
+// Pairs [k_begin, k_end), every one frictional: contact test, law, stores, and the sums (a pair
+// whose partner is >= late_from keeps j's force and torque for pass 2). Only where
+// frictional_sweep_available().
 void sweep_frictional_pairs(const FrictionalSweep& s, FrictionalBatch& batch, std::uint32_t k_begin,
                             std::uint32_t k_end, std::uint32_t late_from, double dt);
+
+namespace detail {
+// The AVX-512 build (frictional_sweep_avx512.cpp).
+void sweep_frictional_pairs_avx512(const FrictionalSweep& s, FrictionalBatch& batch, std::uint32_t k_begin,
+                                   std::uint32_t k_end, std::uint32_t late_from, double dt);
+}  // namespace detail
 
 }  // namespace sdem
