@@ -3,24 +3,14 @@
 #include <algorithm>
 #include <atomic>
 
-#include "sinterdem/core/parallel.hpp"
 #include <cmath>
 #include <limits>
 
 #include <omp.h>
 
-#if defined(__AVX512F__) && defined(__AVX512VL__)
-#define SDEM_LIST_AVX512 1
-// GCC 12's AVX-512 intrinsics start some results from an undefined value, which
-// -Wmaybe-uninitialized (at -O1 -Wuninitialized) reports once inlined; it is never read.
-#if defined(__GNUC__) && !defined(__clang__)
-#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
-#pragma GCC diagnostic ignored "-Wuninitialized"
-#endif
-#include <immintrin.h>
-#else
-#define SDEM_LIST_AVX512 0
-#endif
+#include "sinterdem/core/parallel.hpp"
+#include "sinterdem/neighbor/pair_candidates.hpp"
+#include "sinterdem/simd/dispatch.hpp"
 
 namespace sdem {
 
@@ -156,6 +146,34 @@ int merge_rows(const Neighbour (&nb)[N], int count, CellRange (&out)[N]) {
 
 }  // namespace
 
+namespace detail {
+
+std::size_t list_candidates_base(const CandidateScan& scan, std::uint32_t i, const CandidateRun* runs, int m,
+                                 std::uint32_t* kept_j, std::uint8_t* kept_image, std::size_t used) {
+    // Plain local pointers: the byte stores of the images could alias the scan's own pointers and
+    // would make every iteration load them again.
+    const Vec3* const xs = scan.x;
+    const double* const rs = scan.radius;
+    const double skin = scan.skin;
+    const Vec3 xi = xs[i];
+    const double ri = rs[i];
+    for (int e = 0; e < m; ++e) {
+        const Vec3 s = runs[e].shift;
+        const std::uint8_t image = runs[e].image;
+        const std::uint32_t end = runs[e].end;
+        for (std::uint32_t j = std::max(runs[e].begin, i + 1); j < end; ++j) {
+            const Vec3 d = xs[j] + s - xi;
+            const double cut = ri + rs[j] + skin;
+            kept_j[used] = j;
+            kept_image[used] = image;
+            used += norm2(d) < cut * cut;
+        }
+    }
+    return used;
+}
+
+}  // namespace detail
+
 void build_pair_list(const CellGrid& grid, const PeriodicBox& box, std::span<const Vec3> x,
                      std::span<const double> radius, double skin, PairList& out) {
     const std::size_t n = x.size(), nc = grid.cell_count();
@@ -167,21 +185,23 @@ void build_pair_list(const CellGrid& grid, const PeriodicBox& box, std::span<con
     std::vector<std::vector<std::uint32_t>> partners;
     std::vector<std::vector<std::uint8_t>> images;
     std::vector<std::size_t> offset;
-#if SDEM_LIST_AVX512
-    // Positions and radii as one array each, so that eight candidates of a row are four loads.
-    std::vector<double> px(n), py(n), pz(n), pr(n);
-#endif
+    // The candidate test of the kernels' instruction set; the vector one reads the positions and
+    // radii as one array each, so that eight candidates of a row are four loads.
+    detail::ListCandidatesFn* const list_candidates =
+        simd::pick(detail::list_candidates_base, nullptr, SDEM_SIMD_VARIANT(detail::list_candidates_avx512));
+    const bool columns = list_candidates != detail::list_candidates_base;
+    std::vector<double> px(columns ? n : 0), py(px.size()), pz(px.size()), pr(px.size());
 #pragma omp parallel if (n >= kParallelMin)
     {
-#if SDEM_LIST_AVX512
+        if (columns) {
 #pragma omp for schedule(static)
-        for (std::size_t i = 0; i < n; ++i) {
-            px[i] = x[i].x;
-            py[i] = x[i].y;
-            pz[i] = x[i].z;
-            pr[i] = radius[i];
+            for (std::size_t i = 0; i < n; ++i) {
+                px[i] = x[i].x;
+                py[i] = x[i].y;
+                pz[i] = x[i].z;
+                pr[i] = radius[i];
+            }
         }
-#endif
 #pragma omp single
         {
             const auto t = static_cast<std::size_t>(omp_get_num_threads());
@@ -206,18 +226,14 @@ void build_pair_list(const CellGrid& grid, const PeriodicBox& box, std::span<con
         // The loops read and write through plain local pointers: the byte stores of the images
         // could alias the vectors' own pointers and made every iteration load them again.
         const std::uint32_t* const start = grid.cell_start.data();
-        const Vec3* const xs = x.data();
-        const double* const rs = radius.data();
         std::uint32_t* const counts = out.begin.data();
         std::uint32_t* kept_j = pj.data();
         std::uint8_t* kept_image = pi.data();
-#if SDEM_LIST_AVX512
-        const double *const column_x = px.data(), *const column_y = py.data(), *const column_z = pz.data(),
-                            *const column_r = pr.data();
-#endif
+        const detail::CandidateScan scan{x.data(), radius.data(), px.data(), py.data(), pz.data(), pr.data(), skin};
         std::size_t used = 0;
         Neighbour nb[27];
         CellRange rows[27];
+        detail::CandidateRun runs[27];
         for (std::size_t c = c0; c < c1; ++c) {
             const std::uint32_t a = start[c], b = start[c + 1];
             if (a == b) continue;
@@ -236,50 +252,11 @@ void build_pair_list(const CellGrid& grid, const PeriodicBox& box, std::span<con
                 kept_j = pj.data();
                 kept_image = pi.data();
             }
+            for (int e = 0; e < m; ++e)
+                runs[e] = {start[rows[e].first], start[rows[e].last + 1], shifts[rows[e].image], rows[e].image};
             for (std::uint32_t i = a; i < b; ++i) {
-                const Vec3 xi = xs[i];
-                const double ri = rs[i];
                 const std::size_t before = used;
-                for (int e = 0; e < m; ++e) {
-                    const Vec3 s = shifts[rows[e].image];
-                    const std::uint8_t image = rows[e].image;
-                    const std::uint32_t end = start[rows[e].last + 1];
-                    std::uint32_t j0 = std::max(start[rows[e].first], i + 1);
-#if SDEM_LIST_AVX512
-                    // Eight candidates at a time, the same operations as the loop below; the kept
-                    // ones stored in order by a compress.
-                    const __m512d sx = _mm512_set1_pd(s.x), sy = _mm512_set1_pd(s.y), sz = _mm512_set1_pd(s.z);
-                    const __m512d qx = _mm512_set1_pd(xi.x), qy = _mm512_set1_pd(xi.y), qz = _mm512_set1_pd(xi.z);
-                    const __m512d qr = _mm512_set1_pd(ri), sk = _mm512_set1_pd(skin);
-                    const __m256i lane = _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7);
-                    for (; j0 < end; j0 += 8) {
-                        const auto live = static_cast<__mmask8>(end - j0 >= 8 ? 0xFFu : (1u << (end - j0)) - 1u);
-                        const __m512d dx =
-                            _mm512_sub_pd(_mm512_add_pd(_mm512_maskz_loadu_pd(live, column_x + j0), sx), qx);
-                        const __m512d dy =
-                            _mm512_sub_pd(_mm512_add_pd(_mm512_maskz_loadu_pd(live, column_y + j0), sy), qy);
-                        const __m512d dz =
-                            _mm512_sub_pd(_mm512_add_pd(_mm512_maskz_loadu_pd(live, column_z + j0), sz), qz);
-                        const __m512d cut =
-                            _mm512_add_pd(_mm512_add_pd(qr, _mm512_maskz_loadu_pd(live, column_r + j0)), sk);
-                        const __m512d d2 = _mm512_add_pd(_mm512_add_pd(_mm512_mul_pd(dx, dx), _mm512_mul_pd(dy, dy)),
-                                                         _mm512_mul_pd(dz, dz));
-                        const __mmask8 keep = _mm512_cmp_pd_mask(d2, _mm512_mul_pd(cut, cut), _CMP_LT_OQ) & live;
-                        const __m256i js = _mm256_add_epi32(_mm256_set1_epi32(static_cast<int>(j0)), lane);
-                        _mm256_storeu_si256(reinterpret_cast<__m256i*>(kept_j + used),
-                                            _mm256_maskz_compress_epi32(keep, js));
-                        std::fill_n(kept_image + used, 8, image);
-                        used += static_cast<std::size_t>(__builtin_popcount(keep));
-                    }
-#endif
-                    for (std::uint32_t j = j0; j < end; ++j) {
-                        const Vec3 d = xs[j] + s - xi;
-                        const double cut = ri + rs[j] + skin;
-                        kept_j[used] = j;
-                        kept_image[used] = image;
-                        used += norm2(d) < cut * cut;
-                    }
-                }
+                used = list_candidates(scan, i, runs, m, kept_j, kept_image, used);
                 counts[i + 1] = static_cast<std::uint32_t>(used - before);
             }
         }
