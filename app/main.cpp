@@ -23,6 +23,7 @@
 #include "sinterdem/io/case_writer.hpp"
 #include "sinterdem/output/atomic_file.hpp"
 #include "sinterdem/output/run_folder.hpp"
+#include "sinterdem/simd/isa.hpp"
 #include "sinterdem/study/calibrate.hpp"
 #include "sinterdem/study/report_tool.hpp"
 #include "sinterdem/study/sweep.hpp"
@@ -193,8 +194,17 @@ int main(int argc, char** argv) {
         const int code = app.exit(e);
         return code == 0 ? sdem::kExitOk : sdem::kExitInput;
     }
+    // SINTERDEM_ISA (src/sinterdem/simd/README.md) names a lower path for the vector kernels.
+    if (const std::string& isa_error = sdem::simd::isa_request_error(); !isa_error.empty()) {
+        fmt::print(stderr, "sinterdem: {}\n", isa_error);
+        return sdem::kExitInput;
+    }
     if (show_version) {
         fmt::print("sinterdem {}\n", SINTERDEM_VERSION);
+        std::string isas;
+        for (const sdem::simd::Isa isa : sdem::simd::supported_isas())
+            isas += (isas.empty() ? "" : " ") + std::string(sdem::simd::isa_name(isa));
+        fmt::print("instruction sets: {} (in use: {})\n", isas, sdem::simd::isa_name(sdem::simd::active_isa()));
         return sdem::kExitOk;
     }
     try {

@@ -1,6 +1,6 @@
 // The kernels' instruction sets (simd/isa.hpp) and the run-time choice among a kernel's builds
 // (simd/dispatch.hpp): names, the processor's sets, pick() taking the set in use and falling back
-// past missing variants.
+// past missing variants, and SINTERDEM_ISA on the command line.
 #include <gtest/gtest.h>
 
 #include <stdexcept>
@@ -8,6 +8,7 @@
 
 #include "sinterdem/simd/dispatch.hpp"
 #include "sinterdem/simd/isa.hpp"
+#include "support/command.hpp"
 #include "support/every_isa.hpp"
 
 namespace {
@@ -56,5 +57,18 @@ TEST_P(PickOnEveryIsa, TakesTheVariantOfTheSetInUse) {
     EXPECT_EQ(sdem::simd::pick(base_kernel, avx2_kernel, avx512_kernel)(), isa);
 }
 INSTANTIATE_TEST_SUITE_P(Isa, PickOnEveryIsa, ::testing::ValuesIn(sdem::simd::kIsas), isa_test_name);
+
+// SINTERDEM_ISA chooses the set of a run; --version names it, and the processor's sets.
+TEST(Isa, TheEnvironmentChoosesTheSetOfARun) {
+    for (const Isa isa : sdem::simd::supported_isas()) {
+        const cmd::Result r = cmd::sinterdem("--version", "SINTERDEM_ISA=" + std::string(sdem::simd::isa_name(isa)));
+        EXPECT_EQ(r.code, 0);
+        EXPECT_NE(r.output.find("(in use: " + std::string(sdem::simd::isa_name(isa)) + ")"), std::string::npos)
+            << r.output;
+    }
+    const cmd::Result bad = cmd::sinterdem("--version", "SINTERDEM_ISA=avx3");
+    EXPECT_EQ(bad.code, 2);
+    EXPECT_NE(bad.output.find("SINTERDEM_ISA=avx3"), std::string::npos) << bad.output;
+}
 
 }  // namespace
