@@ -5,9 +5,15 @@
 #include <gtest/gtest.h>
 
 #include <optional>
+#include <ostream>
 #include <string>
 
 #include "sinterdem/simd/isa.hpp"
+
+namespace sdem::simd {
+// The set's name in test listings (GetParam() = avx2), not its bytes.
+inline void PrintTo(Isa isa, std::ostream* os) { *os << isa_name(isa); }
+}  // namespace sdem::simd
 
 class EveryIsa : public ::testing::TestWithParam<sdem::simd::Isa> {
 protected:
