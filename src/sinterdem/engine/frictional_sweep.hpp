@@ -12,7 +12,7 @@
 // operations in the same order as in Simulation::compute_forces' value-by-value path (the geometry
 // there, the law in frictional_batch_kernel.inc), so the results are equal to the bit, whichever
 // path a run takes (test_frictional_batch: FrictionalSweep.EqualsTheScalarPathPairByPair;
-// test_stress_and_determinism: ForcePass.VectorSweepEqualsThePairByPairPath; tools/isa_check.sh
+// test_stress_and_determinism: ForcePassOnEveryIsa.EqualsTheBasePathToTheBit; tools/isa_check.sh
 // compares every instruction set of the processor and a portable build with a native one).
 #pragma once
 
