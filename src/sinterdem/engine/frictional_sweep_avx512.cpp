@@ -1,7 +1,7 @@
 // The vector sweep (frictional_sweep.hpp) for AVX-512, eight pairs per vector; built for AVX-512
 // (cmake/SinterdemIsa.cmake) and called only on processors that have it. Nothing with external
-// linkage from a header here (src/sinterdem/simd/README.md): the helpers come from simd/avx512.hpp,
-// the law from its AVX-512 build.
+// linkage from a header here (src/sinterdem/simd/README.md): the transposes and masked loads come
+// from simd/avx512.hpp, the law from its AVX-512 build.
 #include "sinterdem/simd/avx512.hpp"
 #include "sinterdem/engine/frictional_sweep.hpp"
 

@@ -1,4 +1,4 @@
-// AVX-512 helpers for the kernels built for AVX-512 (files named *_avx512.cpp, isa.hpp): row and
+// Building blocks of the kernels built for AVX-512 (files named *_avx512.cpp, isa.hpp): row and
 // column transposes, Vec3 arrays as x, y and z vectors, masks. Only such files include this
 // header. Its functions have internal linkage (an unnamed namespace): each kernel file gets its
 // own copy, and none can stand in for code of another instruction set (README.md).
