@@ -2,6 +2,7 @@
 
 #include <cmath>
 
+#include "sinterdem/contact/geometry.hpp"
 #include "sinterdem/core/parallel.hpp"
 
 #include "sinterdem/core/constants.hpp"
@@ -27,7 +28,7 @@ ContactGeometry pair_geometry(const Simulation& sim, std::size_t i, std::size_t 
     const double dist = norm(g.branch);
     g.n = (1.0 / dist) * g.branch;
     const double ri = p.radius[i], rj = p.radius[j];
-    g.di = std::clamp(0.5 * (dist + (ri * ri - rj * rj) / dist), 0.0, dist);
+    g.di = radical_plane_distance(dist, (ri * ri - rj * rj) / dist);
     g.dj = dist - g.di;
     return g;
 }

@@ -1,34 +1,19 @@
 // Body of the batched frictional law, compiled once per instruction set (frictional_batch_*.cpp).
 // Only builtins and local code here: nothing with external linkage may come from a header, or
-// the linker could pick a copy built for the wider instruction set (src/sinterdem/simd/README.md). Kept operation for operation
-// equal to hertz_mindlin.hpp (and the geometry of Simulation::compute_forces).
+// the linker could pick a copy built for the wider instruction set (src/sinterdem/simd/README.md;
+// geometry.hpp is static for it).
+// Kept operation for operation equal to hertz_mindlin.hpp; the geometry is geometry.hpp's.
 
 void SDEM_BATCH_KERNEL(FrictionalBatch& b, double dt) {
     const int n = b.count;
 #pragma omp simd
     for (int l = 0; l < n; ++l) {
-        // Geometry: unit normal i -> j, overlap, contact point on the radical plane.
-        const double dist = __builtin_sqrt(b.dist2[l]);
-        const double inv_dist = 1.0 / dist;
-        const double nx = inv_dist * b.dx[l], ny = inv_dist * b.dy[l], nz = inv_dist * b.dz[l];
-        const double ri = b.ri[l], rj = b.rj[l];
-        const double u = (ri + rj) - dist;
-        const double c = 0.5 * (dist + (ri * ri - rj * rj) * inv_dist);
-        const double c0 = c < 0.0 ? 0.0 : c;  // std::clamp(c, 0, dist) = min(max(c, 0), dist)
-        const double di = dist < c0 ? dist : c0;
-        const double dj = dist - di;
-        // Relative velocity at the contact point, normal and tangential parts.
-        const double ax = di * b.wix[l] + dj * b.wjx[l];
-        const double ay = di * b.wiy[l] + dj * b.wjy[l];
-        const double az = di * b.wiz[l] + dj * b.wjz[l];
-        const double vrx = b.dvx[l] - (ay * nz - az * ny);
-        const double vry = b.dvy[l] - (az * nx - ax * nz);
-        const double vrz = b.dvz[l] - (ax * ny - ay * nx);
-        const double vn = vrx * nx + vry * ny + vrz * nz;
-        const double vtx = vrx - vn * nx, vty = vry - vn * ny, vtz = vrz - vn * nz;
-        const double inv_rsum = 1.0 / (ri + rj);
-        const double r_star = ri * rj * inv_rsum;
-        const double m_star = 1.0 / (b.inv_mi[l] + b.inv_mj[l]);
+        // Geometry (geometry.hpp).
+        const PairKinematics g =
+            pair_kinematics(b.dx[l], b.dy[l], b.dz[l], b.dist2[l], b.ri[l], b.rj[l], b.dvx[l], b.dvy[l], b.dvz[l],
+                            b.wix[l], b.wiy[l], b.wiz[l], b.wjx[l], b.wjy[l], b.wjz[l], b.inv_mi[l], b.inv_mj[l]);
+        const double nx = g.nx, ny = g.ny, nz = g.nz, u = g.overlap, di = g.di, dj = g.dj, vn = g.vn;
+        const double vtx = g.vtx, vty = g.vty, vtz = g.vtz, r_star = g.r_star, m_star = g.m_star;
         // rotate_history_into_plane.
         double hx = b.hx[l], hy = b.hy[l], hz = b.hz[l];
         const double len2 = hx * hx + hy * hy + hz * hz;

@@ -16,6 +16,7 @@
 #include <fmt/format.h>
 
 #include "sinterdem/contact/frictional_batch.hpp"
+#include "sinterdem/contact/geometry.hpp"
 #include "sinterdem/contact/hertz_mindlin.hpp"
 #include "sinterdem/contact/restitution.hpp"
 #include "sinterdem/contact/sintering.hpp"
@@ -278,19 +279,12 @@ double Simulation::compute_forces(bool kick, double half_dt, bool keep_pair_forc
                     pc_touching[k] = 0;
                     continue;
                 }
-                const double dist = std::sqrt(dist2);
-                const double inv_dist = 1.0 / dist;
-                const Vec3 nrm = inv_dist * d;
-                const double u = rsum - dist;
-                // Contact point on the radical plane of the two spheres.
-                const double di = std::clamp(0.5 * (dist + (ri * ri - rj * rj) * inv_dist), 0.0, dist);
-                const double dj = dist - di;
-                const Vec3 vrel = v[j] - vi - cross(di * wi + dj * w[j], nrm);
-                const double vn = dot(vrel, nrm);
-                const Vec3 vt = vrel - vn * nrm;
-                const double inv_rsum = 1.0 / rsum;
-                const double r_star = ri * rj * inv_rsum;
-                const double m_star = 1.0 / (inv_mi + inv_m[j]);
+                const Vec3 dv = v[j] - vi, wj = w[j];
+                const PairKinematics g = pair_kinematics(d.x, d.y, d.z, dist2, ri, rj, dv.x, dv.y, dv.z, wi.x, wi.y,
+                                                         wi.z, wj.x, wj.y, wj.z, inv_mi, inv_m[j]);
+                const Vec3 nrm{g.nx, g.ny, g.nz}, vt{g.vtx, g.vty, g.vtz};
+                const double u = g.overlap, di = g.di, dj = g.dj, vn = g.vn;
+                const double inv_rsum = g.inv_rsum, r_star = g.r_star, m_star = g.m_star;
                 Vec3& hist = pc_tangential[k];
                 rotate_history_into_plane(hist, nrm);
                 // Regime: a touching pair sinters while the pair is above its onset; a sintered
