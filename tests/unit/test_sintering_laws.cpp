@@ -207,7 +207,7 @@ TEST(SinteringGeometry, DrivingForceRadiusOfEachChoice) {
         const double r_star = c.r_i * c.r_j / (c.r_i + c.r_j), r_min = std::min(c.r_i, c.r_j);
         const auto pair = sdem::make_neck_pair(cfg, e_star_nial(), 1673.0, r_star, r_min);
         EXPECT_NEAR(pair.r_bar, c.r_bar, 1e-15 * c.r_bar);
-        const auto law = sdem::make_neck_law(cfg, pair.d_eff);
+        const auto law = sdem::make_neck_constants(cfg, pair.d_eff);
         EXPECT_NEAR(sdem::sintering_force(law, pair.r_bar, a), closed(c.r_bar), 1e-14 * closed(c.r_bar));
     }
     // The first term dominates: for equal spheres 2R* carries twice the R* value of that term.
@@ -830,14 +830,14 @@ TEST(SinteringActivation, SmoothstepAboveTheOnsetScalesTheDrivingForce) {
     EXPECT_EQ(sdem::activation_fraction(cfg, 1273.001), 1.0);
     // The law at s = 0.3: F_sint and the viscosity of D = 0.3 D_eff.
     const double d = sdem::effective_diffusion(cfg, 1290.0);
-    const auto full = sdem::make_neck_law(cfg, d);
-    const auto part = sdem::make_neck_law(cfg, 0.3 * d, 0.3);
+    const auto full = sdem::make_neck_constants(cfg, d);
+    const auto part = sdem::make_neck_constants(cfg, 0.3 * d, 0.3);
     EXPECT_DOUBLE_EQ(sdem::sintering_force(part, kRadius, 0.2 * kRadius),
                      0.3 * sdem::sintering_force(full, kRadius, 0.2 * kRadius));
     EXPECT_DOUBLE_EQ(sdem::neck_viscosity(part, 0.2 * kRadius), sdem::neck_viscosity(full, 0.2 * kRadius) / 0.3);
     // At the onset (s = 0) a fresh neck is frozen and carries the Hertz force of the contact it
     // replaces, with either spring, and no driving force.
-    const auto frozen = sdem::make_neck_law(cfg, 0.0, 0.0);
+    const auto frozen = sdem::make_neck_constants(cfg, 0.0, 0.0);
     for (const auto model : {sdem::NeckElasticity::Hertz, sdem::NeckElasticity::Disc}) {
         cfg.neck_elasticity = model;
         const sdem::NeckPair pair = sdem::make_neck_pair(cfg, e_star_nial(), 1273.0, kRStar, kRadius);

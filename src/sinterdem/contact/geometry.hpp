@@ -7,7 +7,7 @@
 //         (the contact point on the radical plane of the two spheres, d_i from the centre of i),
 //   v_rel = (v_j − v_i) − (d_i ω_i + d_j ω_j) × n          (velocity of j relative to i there),
 //   v_n = v_rel · n  (> 0 separating: du/dt = −v_n),  v_t = v_rel − v_n n,
-//   R* = r_i r_j / (r_i + r_j),  m* = 1 / (1/m_i + 1/m_j).
+//   R* = r_i r_j / (r_i + r_j),  m* = 1 / (1/m_i + 1/m_j),  r_min = min(r_i, r_j).
 //
 // Sign convention (docs/sign-conventions.md): n points from i to j, u > 0 in contact, v_t is the
 // motion of j relative to i at the contact point.
@@ -28,6 +28,7 @@ struct PairKinematics {
     double di, dj;          // centre-to-contact-point distances of i and j [m]
     double vn;              // v_rel · n [m/s]
     double vtx, vty, vtz;   // tangential relative velocity v_t [m/s]
+    double rsum, r_min;     // r_i + r_j, min(r_i, r_j) [m]
     double inv_rsum;        // 1/(r_i + r_j) [1/m]
     double r_star, m_star;  // R* [m], m* [kg]
 };
@@ -52,7 +53,9 @@ static inline PairKinematics pair_kinematics(double dx, double dy, double dz, do
     k.nx = k.inv_dist * dx;
     k.ny = k.inv_dist * dy;
     k.nz = k.inv_dist * dz;
-    k.overlap = (ri + rj) - k.dist;
+    k.rsum = ri + rj;
+    k.r_min = rj < ri ? rj : ri;  // std::min(ri, rj)
+    k.overlap = k.rsum - k.dist;
     k.di = radical_plane_distance(k.dist, (ri * ri - rj * rj) * k.inv_dist);
     k.dj = k.dist - k.di;
     const double ax = k.di * wix + k.dj * wjx;
@@ -65,7 +68,7 @@ static inline PairKinematics pair_kinematics(double dx, double dy, double dz, do
     k.vtx = vrx - k.vn * k.nx;
     k.vty = vry - k.vn * k.ny;
     k.vtz = vrz - k.vn * k.nz;
-    k.inv_rsum = 1.0 / (ri + rj);
+    k.inv_rsum = 1.0 / k.rsum;
     k.r_star = ri * rj * k.inv_rsum;
     k.m_star = 1.0 / (inv_mi + inv_mj);
     return k;

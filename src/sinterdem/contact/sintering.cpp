@@ -19,9 +19,9 @@ double half_dihedral_angle(const SinteringConfig& cfg) {
     return 0.5 * cfg.dihedral_angle * kPi / 180.0;
 }
 
-NeckLaw make_neck_law(const SinteringConfig& cfg, double d_eff, double activation) {
+NeckConstants make_neck_constants(const SinteringConfig& cfg, double d_eff, double activation) {
     const double h = half_dihedral_angle(cfg);
-    NeckLaw law;
+    NeckConstants law;
     law.sin_half = std::sin(h);
     law.one_minus_cos_half = 1.0 - std::cos(h);
     law.pi_gamma = cfg.driving_force ? activation * (kPi * cfg.surface_energy) : 0.0;
@@ -53,7 +53,7 @@ double neck_viscosity(double a, double d_eff) {
 }
 
 double sintering_force(const SinteringConfig& cfg, double r_bar, double a) {
-    return sintering_force(make_neck_law(cfg, 0.0), r_bar, a);
+    return sintering_force(make_neck_constants(cfg, 0.0), r_bar, a);
 }
 
 double max_neck_radius(const SinteringConfig& cfg, double r_min) {
@@ -103,7 +103,7 @@ NeckPair make_neck_pair(const SinteringConfig& cfg, double e_star, double temper
 
 NeckStep advance_neck(const SinteringConfig& cfg, const NeckPair& pair, double u, double dt,
                       const NeckState& state) {
-    return advance_neck(make_neck_law(cfg, pair.d_eff), pair, u, dt, state);
+    return advance_neck(make_neck_constants(cfg, pair.d_eff), pair, u, dt, state);
 }
 
 NeckStep advance_neck(const SinteringConfig& cfg, double e_star, double temperature, double r_star,

@@ -79,7 +79,7 @@
 // frozen neck at the onset, where it becomes the bond. ΔT = 0: the step switch at the onset.
 //
 // Per pair of materials the constants of these laws (the trigonometric factors of Eqs. 7–8 and
-// π/(8 D_eff) of Eq. 4) are evaluated once (NeckLaw, make_neck_law); the per-contact laws take them.
+// π/(8 D_eff) of Eq. 4) are evaluated once (NeckConstants, make_neck_constants); the per-contact laws take them.
 //
 // Sign convention (docs/sign-conventions.md): overlap u > 0 in contact, du/dt > 0 approaching;
 // normal forces > 0 repulsive, except F_sint which is reported > 0 attractive (it enters the
@@ -114,8 +114,8 @@ double effective_diffusion(const SinteringConfig& cfg, double temperature);
 double activation_fraction(const SinteringConfig& cfg, double temperature);
 
 // Constants of the neck laws of one pair of materials at one temperature, shared by all its
-// contacts: make_neck_law(cfg, d_eff, s). Only π/(8 D_eff) and s depend on the temperature.
-struct NeckLaw {
+// contacts: make_neck_constants(cfg, d_eff, s). Only π/(8 D_eff) and s depend on the temperature.
+struct NeckConstants {
     double sin_half = 0.0;            // sin(Ψ/2): a_max = r_min sin(Ψ/2) (Eq. 8), a-term of Eq. 7
     double one_minus_cos_half = 0.0;  // 1 − cos(Ψ/2): r̄-term of Eq. 7
     double pi_gamma = 0.0;            // s π γ_s [J/m^2] of Eq. 7; 0 when driving_force is false
@@ -127,10 +127,10 @@ struct NeckLaw {
 // Ψ/2 [rad], Ψ read in degrees.
 double half_dihedral_angle(const SinteringConfig& cfg);
 // D_EFF is the diffusion the neck works with (s D_eff(T) in the engine); ACTIVATION scales F_sint.
-NeckLaw make_neck_law(const SinteringConfig& cfg, double d_eff, double activation = 1.0);
+NeckConstants make_neck_constants(const SinteringConfig& cfg, double d_eff, double activation = 1.0);
 
 // η = π a^4 / (8 D_eff) [N s/m] (Eq. 4); +inf when D_eff == 0.
-inline double neck_viscosity(const NeckLaw& law, double a) {
+inline double neck_viscosity(const NeckConstants& law, double a) {
     const double a2 = a * a;
     return law.viscosity_factor * a2 * a2;
 }
@@ -138,13 +138,13 @@ double neck_viscosity(double a, double d_eff);
 
 // F_sint = π γ_s [4 r̄ (1 − cos Ψ/2) + a sin Ψ/2] [N], > 0 attractive (Eq. 7);
 // 0 when cfg.driving_force is false.
-inline double sintering_force(const NeckLaw& law, double r_bar, double a) {
+inline double sintering_force(const NeckConstants& law, double r_bar, double a) {
     return law.pi_gamma * (4.0 * r_bar * law.one_minus_cos_half + a * law.sin_half);
 }
 double sintering_force(const SinteringConfig& cfg, double r_bar, double a);
 
 // a_max = r_min sin(Ψ/2) [m] (Eq. 8).
-inline double max_neck_radius(const NeckLaw& law, double r_min) { return r_min * law.sin_half; }
+inline double max_neck_radius(const NeckConstants& law, double r_min) { return r_min * law.sin_half; }
 double max_neck_radius(const SinteringConfig& cfg, double r_min);
 
 // a = sqrt(4 R* u) [m] (Coble / Bouvard–McMeeking, design B.1); 0 for u <= 0.
@@ -347,7 +347,7 @@ MaxwellStep maxwell_crank_nicolson(double e_star, double r_star, double eta, dou
 // --- Tangential laws -------------------------------------------------------------------------
 
 // c_t = η_t π a^2 (2R*)^2 / (8 D_eff) [N s/m] (+inf when D_eff == 0).
-inline double viscous_tangential_coefficient(const NeckLaw& law, double eta_t, double a, double r_star) {
+inline double viscous_tangential_coefficient(const NeckConstants& law, double eta_t, double a, double r_star) {
     const double d = 2.0 * r_star;
     return eta_t * law.viscosity_factor * (a * a) * (d * d);
 }
@@ -481,8 +481,8 @@ inline double disc_activation_viscous_overlap(double e_star, double r_star, doub
 // cooling (or heating) a two-phase pair changes a / a_max by the difference of the phases'
 // thermal strains (a follows the mean expansion of the pair, a_max that of the smaller particle);
 // neither may reopen the flow.
-// LAW = make_neck_law(cfg, pair.d_eff) (pair.d_eff itself is not read here).
-inline NeckStep advance_neck(const NeckLaw& law, const NeckPair& pair, double u, double dt, const NeckState& state) {
+// LAW = make_neck_constants(cfg, pair.d_eff) (pair.d_eff itself is not read here).
+inline NeckStep advance_neck(const NeckConstants& law, const NeckPair& pair, double u, double dt, const NeckState& state) {
     NeckStep out;
     const double a_max = max_neck_radius(law, pair.r_min);
     const bool disc = pair.elasticity == NeckElasticity::Disc;

@@ -16,7 +16,10 @@
 #include <fmt/format.h>
 
 #include "sinterdem/contact/frictional_batch.hpp"
+#include "sinterdem/contact/bond.hpp"
 #include "sinterdem/contact/geometry.hpp"
+#include "sinterdem/contact/neck.hpp"
+#include "sinterdem/contact/regimes.hpp"
 #include "sinterdem/contact/hertz_mindlin.hpp"
 #include "sinterdem/contact/restitution.hpp"
 #include "sinterdem/contact/sintering.hpp"
@@ -60,9 +63,9 @@ double Simulation::compute_forces(bool kick, double half_dt, bool keep_pair_forc
     // The constants of the neck laws per pair of materials follow s D_eff and s, which change with
     // the temperature (update_temperature) and are also restored from a checkpoint.
     for (std::size_t k = 0; k < sintering_.size(); ++k)
-        if (sintering_[k] && (neck_laws_[k].d_eff != d_eff_[k] || neck_laws_[k].activation != activation_[k]))
-            neck_laws_[k] = make_neck_law(*sintering_[k], d_eff_[k], activation_[k]);
-    const NeckLaw* neck_law = neck_laws_.data();
+        if (sintering_[k] && (neck_constants_[k].d_eff != d_eff_[k] || neck_constants_[k].activation != activation_[k]))
+            neck_constants_[k] = make_neck_constants(*sintering_[k], d_eff_[k], activation_[k]);
+    const NeckConstants* neck_constants = neck_constants_.data();
 
     // Pass 1: pair contacts, layer by layer (the z-layers of the cell grid, PairList::layer_begin).
     // A pair listed at i in layer s has j in layer s or s + 1 (the late pairs across a periodic z
@@ -110,7 +113,7 @@ double Simulation::compute_forces(bool kick, double half_dt, bool keep_pair_forc
     // Each thread has its own copies of the pointers (firstprivate): shared ones would be read
     // through the outlined region's argument block after every store.
 #pragma omp parallel if (n >= kParallelMin)                                                                  \
-    firstprivate(x, v, w, rad, inv_m, mat, begin, partner, owner, image, shift, params, nm, neck_law, layer, layers, sums, \
+    firstprivate(x, v, w, rad, inv_m, mat, begin, partner, owner, image, shift, params, nm, neck_constants, layer, layers, sums, \
                      torque_late, pc_touching, pc_state, pc_tangential, pc_force, pc_elastic, active, uniform_params, dt, \
                      vector_sweep, frictional, kin, refresh_kin)
     {
@@ -228,7 +231,7 @@ double Simulation::compute_forces(bool kick, double half_dt, bool keep_pair_forc
                 const std::uint8_t previous = pc_state[k];
                 const std::size_t pair = std::size_t(mat[i]) * nm + mat[j];
                 const PairParameters& pp = row[mat[j]];
-                if (previous == kFrictional && !active[pair]) {
+                if (next_state(previous, active[pair]) == kFrictional) {
                     // Written into the next slot of the batch whether it touches or not, and kept
                     // only if it does: no unpredictable branch on contact. The history of a pair
                     // that did not touch at the last step is zero, whatever its slot holds.
@@ -274,77 +277,29 @@ double Simulation::compute_forces(bool kick, double half_dt, bool keep_pair_forc
                     if (count == FrictionalBatch::kSize) flush();
                     continue;
                 }
-                // A bond holds beyond contact (it carries tension); a frictional contact ends there.
-                if (dist2 >= rsum * rsum && previous == kFrictional) {
+                // A neck or a bond holds beyond contact; a frictional contact ends there.
+                if (dist2 >= rsum * rsum && !holds_beyond_contact(previous)) {
                     pc_touching[k] = 0;
                     continue;
                 }
                 const Vec3 dv = v[j] - vi, wj = w[j];
                 const PairKinematics g = pair_kinematics(d.x, d.y, d.z, dist2, ri, rj, dv.x, dv.y, dv.z, wi.x, wi.y,
                                                          wi.z, wj.x, wj.y, wj.z, inv_mi, inv_m[j]);
-                const Vec3 nrm{g.nx, g.ny, g.nz}, vt{g.vtx, g.vty, g.vtz};
-                const double u = g.overlap, di = g.di, dj = g.dj, vn = g.vn;
-                const double inv_rsum = g.inv_rsum, r_star = g.r_star, m_star = g.m_star;
+                const Vec3 nrm{g.nx, g.ny, g.nz};
                 Vec3& hist = pc_tangential[k];
                 rotate_history_into_plane(hist, nrm);
-                // Regime: a touching pair sinters while the pair is above its onset; a sintered
-                // pair below the onset is a cohesive bond.
-                std::uint8_t state = previous;
-                if (active[pair]) {
-                    state = kNeck;
-                } else if (state == kNeck) {
-                    state = kBond;
-                }
-                // The shear state carries over (docs/sintering.md, "Activation"): a neck starts from
-                // the frictional contact's spring force k_t xi (Mindlin, k_t = 8 G* sqrt(R* u); zero
-                // if the pair did not touch at the last step), and the histories of necks and bonds
-                // are both the tangential force of the same shear spring.
-                if (state != previous && previous == kFrictional)
-                    hist = pc_touching[k] ? (8.0 * pp.g_star * std::sqrt(r_star * std::max(u, 0.0))) * hist : Vec3{};
-                double fn_total = 0.0, fn_elastic = 0.0, fn_sintering = 0.0;
-                Vec3 ft;
-                if (state == kNeck) {
-                    const SinteringConfig& sc = *sintering_[pair];
-                    const NeckLaw& law = neck_law[pair];
-                    const double d_eff = law.d_eff;
-                    const double r_min = std::min(ri, rj);
-                    const NeckPair np{pp.e_star, r_star, driving_force_radius_of(sc, r_star, r_min),
-                                      r_min,     d_eff,  sc.neck_elasticity};
-                    const NeckState old{pc_.viscous_overlap[k] * rsum, pc_.neck_radius[k] * rsum,
-                                        pc_.equilibrium[k] != 0};
-                    const NeckStep step = advance_neck(law, np, u, dt, old);
-                    // A neck that did not flow or grow keeps its stored u_v and a to the bit (the
-                    // round trip through r_i + r_j would move them by an ulp).
-                    if (step.state.viscous_overlap != old.viscous_overlap)
-                        pc_.viscous_overlap[k] = step.state.viscous_overlap * inv_rsum;
-                    if (step.state.neck_radius != old.neck_radius)
-                        pc_.neck_radius[k] = step.state.neck_radius * inv_rsum;
-                    pc_.equilibrium[k] = step.state.equilibrium;
-                    // Numerical dashpot on the spring branch only (design B.2): c_n (du/dt - du_v/dt).
-                    const double c_n = 2.0 * pp.damping_ratio * std::sqrt(m_star * step.stiffness);
-                    fn_elastic = step.force.maxwell;
-                    fn_sintering = step.force.sintering;
-                    fn_total = step.force.total + c_n * (-vn - step.viscous_rate);
-                    const double a = step.state.neck_radius;
-                    const double ue = u - step.state.viscous_overlap;
-                    ft = neck_tangential_force(
-                        neck_tangential_stiffness(sc.neck_elasticity, pp.g_star, r_star, a, ue),
-                        viscous_tangential_coefficient(law, sc.tangential_viscosity_ratio, a, r_star), vt, dt,
-                        hist);
-                } else {
-                    // A bond (a frictional pair never gets here: it goes to the batch): the springs of
-                    // its neck's elastic model, with dashpots 2 zeta sqrt(m* k) on both.
-                    const NeckElasticity model = sintering_[pair]->neck_elasticity;
-                    const double a = pc_.neck_radius[k] * rsum;
-                    const double ue = u - pc_.viscous_overlap[k] * rsum;
-                    const NeckSpring bn = neck_normal_spring(model, pp.e_star, r_star, a, ue);
-                    const double c_n = 2.0 * pp.damping_ratio * std::sqrt(m_star * bn.stiffness);
-                    fn_elastic = bn.force;
-                    fn_total = bn.force - c_n * vn;
-                    const double k_t = neck_tangential_stiffness(model, pp.g_star, r_star, a, ue);
-                    ft = bonded_tangential_force(k_t, vt, dt, hist) +
-                         (2.0 * pp.damping_ratio * std::sqrt(m_star * k_t)) * vt;
-                }
+                const std::uint8_t state = next_state(previous, active[pair]);
+                carry_shear_history(previous, state, pc_touching[k] != 0, pp.g_star, g.r_star, g.overlap, hist);
+                const ContactForce cf =
+                    state == kNeck
+                        ? NeckLaw::evaluate({pp, *sintering_[pair], neck_constants[pair]}, g, dt,
+                                            {hist, pc_.viscous_overlap[k], pc_.neck_radius[k], pc_.equilibrium[k]})
+                        : BondLaw::evaluate({pp, sintering_[pair]->neck_elasticity}, g, dt,
+                                            {hist, pc_.viscous_overlap[k], pc_.neck_radius[k]});
+                const Vec3& ft = cf.tangential;
+                const double fn_total = cf.normal_total, fn_elastic = cf.normal_elastic,
+                             fn_sintering = cf.normal_sintering;
+                const double di = g.di, dj = g.dj;
                 const Vec3 nxf = cross(nrm, ft);
                 const Vec3 fk = ft - fn_total * nrm;
                 pc_force[k] = fk;

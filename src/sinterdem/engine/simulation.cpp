@@ -140,14 +140,14 @@ Simulation::Simulation(const Case& c) : case_(c) {
     sintering_active_.assign(std::size_t(nm_) * nm_, 0);
     d_eff_.assign(std::size_t(nm_) * nm_, 0.0);
     activation_.assign(std::size_t(nm_) * nm_, 0.0);
-    neck_laws_.assign(std::size_t(nm_) * nm_, NeckLaw{});
+    neck_constants_.assign(std::size_t(nm_) * nm_, NeckConstants{});
     for (int a = 0; a < nm_; ++a)
         for (int b = 0; b < nm_; ++b)
             if (const auto* ic = find_interaction(case_, mats[a].name, mats[b].name)) {
                 pair_params_[std::size_t(a) * nm_ + b] = make_params(mats[a], mats[b], *ic);
                 if (ic->sintering) {
                     sintering_[std::size_t(a) * nm_ + b] = &*ic->sintering;
-                    neck_laws_[std::size_t(a) * nm_ + b] = make_neck_law(*ic->sintering, 0.0, 0.0);
+                    neck_constants_[std::size_t(a) * nm_ + b] = make_neck_constants(*ic->sintering, 0.0, 0.0);
                 }
             }
     // The most damped interaction of each material (with particles or walls): the Rayleigh bound of

@@ -24,6 +24,7 @@
 #include <vector>
 
 #include "sinterdem/contact/pair_parameters.hpp"
+#include "sinterdem/contact/regimes.hpp"
 #include "sinterdem/contact/sintering.hpp"
 #include "sinterdem/core/box.hpp"
 #include "sinterdem/engine/frictional_sweep.hpp"
@@ -75,13 +76,6 @@ struct Particles {
     std::vector<double> radius_at_build;
 
     std::size_t size() const { return id.size(); }
-};
-
-// Regime of a pair contact; each regime has its own law (docs/sintering.md).
-enum ContactState : std::uint8_t {
-    kFrictional = 0,  // Kelvin–Voigt + Mindlin/Coulomb (before sintering, unbonded)
-    kNeck = 1,        // sintering neck: Maxwell normal + sintering force, Maxwell shear
-    kBond = 2,        // cohesive bond after sintering (or at a_max): the neck's springs on u - u_v
 };
 
 // Per-pair contact data aligned with the pair list.
@@ -318,7 +312,7 @@ private:
     std::vector<double> activation_;
     std::vector<double> d_eff_;
     // Per pair of materials, at d_eff_ and activation_ (compute_forces keeps it current).
-    std::vector<NeckLaw> neck_laws_;
+    std::vector<NeckConstants> neck_constants_;
     int nm_ = 0;
     CellGrid grid_;
     // mutable: pairs() makes the transpose when it is first asked for after a build.

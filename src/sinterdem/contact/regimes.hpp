@@ -1,0 +1,55 @@
+// The regimes of a pair contact and the rule that moves a contact from one to the next
+// (docs/sintering.md, "Activation"). Each regime has its own law:
+//
+//   frictional ──(pair of materials sinters)──> neck ──(below the onset)──> bond
+//        frictional: FrictionalLaw (hertz_mindlin.hpp, batched in frictional_batch.hpp)
+//        neck:       NeckLaw (neck.hpp), back to neck from a bond when the pair sinters again
+//        bond:       BondLaw (bond.hpp)
+//
+// A frictional contact ends when the spheres separate; a neck or a bond holds beyond contact (it
+// carries tension). A broken state (a bond past a failure criterion, frictional again on a fresh
+// history) would be one more enumerator here, one more arm of next_state and a law of its own;
+// there is no failure criterion yet.
+//
+// On a change of regime the tangential history changes meaning: the frictional contact keeps the
+// Mindlin displacement xi [m], necks and bonds the tangential force [N] of the same shear spring.
+// A neck starts from the frictional spring force k_t xi (Mindlin, k_t = 8 G* sqrt(R* u); zero if
+// the pair did not touch at the last step); neck and bond share theirs.
+#pragma once
+
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+
+#include "sinterdem/core/vec3.hpp"
+
+namespace sdem {
+
+// Regime of a pair contact, stored as a byte per pair (PairContacts::state).
+enum ContactState : std::uint8_t {
+    kFrictional = 0,  // Kelvin–Voigt + Mindlin/Coulomb (before sintering, unbonded)
+    kNeck = 1,        // sintering neck: Maxwell normal + sintering force, Maxwell shear
+    kBond = 2,        // cohesive bond after sintering (or at a_max): the neck's springs on u - u_v
+};
+
+// The regime of a contact whose previous regime was PREVIOUS, when its pair of materials sinters
+// (SINTERING) or not at the current temperature.
+inline std::uint8_t next_state(std::uint8_t previous, bool sintering) {
+    if (sintering) return kNeck;
+    if (previous == kNeck) return kBond;
+    return previous;
+}
+
+// Whether a contact in STATE keeps its law once the spheres no longer overlap.
+inline bool holds_beyond_contact(std::uint8_t state) { return state != kFrictional; }
+
+// The tangential history of a contact that changes from PREVIOUS to STATE (see top): HISTORY has
+// been rotated into the current tangent plane; TOUCHED says whether the pair touched at the last
+// step; G_STAR, R_STAR and U (overlap) give the Mindlin stiffness of the frictional contact.
+inline void carry_shear_history(std::uint8_t previous, std::uint8_t state, bool touched, double g_star,
+                                double r_star, double u, Vec3& history) {
+    if (state != previous && previous == kFrictional)
+        history = touched ? (8.0 * g_star * std::sqrt(r_star * std::max(u, 0.0))) * history : Vec3{};
+}
+
+}  // namespace sdem
