@@ -24,8 +24,10 @@
 #pragma once
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 
+#include "sinterdem/contact/law.hpp"
 #include "sinterdem/contact/pair_parameters.hpp"
 #include "sinterdem/core/vec3.hpp"
 
@@ -92,5 +94,11 @@ inline Vec3 mindlin_coulomb_tangential(const PairParameters& p, double r_star, d
                                        double normal_force, const Vec3& v_t, double dt, Vec3& xi) {
     return mindlin_coulomb_tangential_root(p, contact_root(r_star, u), m_star, normal_force, v_t, dt, xi);
 }
+
+// The frictional law's per-contact history: xi, "j relative to i". The engine evaluates the law
+// batched (frictional_batch.hpp), lane by lane equal to the functions above.
+struct FrictionalLaw {
+    static constexpr std::array<HistoryField, 1> history{{{"tangential", OnSwap::Negate}}};
+};
 
 }  // namespace sdem

@@ -18,9 +18,11 @@
 #pragma once
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdint>
 
+#include "sinterdem/contact/law.hpp"
 #include "sinterdem/core/vec3.hpp"
 
 namespace sdem {
@@ -31,6 +33,9 @@ enum ContactState : std::uint8_t {
     kNeck = 1,        // sintering neck: Maxwell normal + sintering force, Maxwell shear
     kBond = 2,        // cohesive bond after sintering (or at a_max): the neck's springs on u - u_v
 };
+
+// The regime is per-contact history too (a bond stays a bond across a rebuild).
+inline constexpr std::array<HistoryField, 1> kRegimeHistory{{{"state", OnSwap::Keep}}};
 
 // The regime of a contact whose previous regime was PREVIOUS, when its pair of materials sinters
 // (SINTERING) or not at the current temperature.

@@ -8,6 +8,10 @@
 
 #include <fmt/format.h>
 
+#include "sinterdem/contact/bond.hpp"
+#include "sinterdem/contact/hertz_mindlin.hpp"
+#include "sinterdem/contact/neck.hpp"
+#include "sinterdem/contact/regimes.hpp"
 #include "sinterdem/core/error.hpp"
 #include "sinterdem/engine/simulation.hpp"
 #include "sinterdem/io/case_writer.hpp"
@@ -23,6 +27,35 @@ namespace {
 constexpr char kMagic[8] = {'S', 'D', 'E', 'M', 'C', 'K', 'P', 'T'};
 constexpr std::uint32_t kByteOrder = 0x01020304u;
 constexpr std::size_t kHeaderBytes = 40;
+
+// Whether kPairFields holds NAME as History with SWAP: the PAIR record saves every field of
+// kPairFields, so a declared history field found there is saved, and the rebuild carries it.
+constexpr bool pair_history_holds(std::string_view name, OnSwap swap) {
+    return std::apply([&](const auto&... f) { return ((f.name == name && f.role == PairRole::History && f.swap == swap) || ...); },
+                      kPairFields);
+}
+template <std::size_t N>
+constexpr bool pair_history_holds_all(const std::array<HistoryField, N>& declared) {
+    for (const HistoryField& h : declared)
+        if (!pair_history_holds(h.name, h.swap)) return false;
+    return true;
+}
+// The other way round: every History field of kPairFields is some law's.
+constexpr bool declared_by_a_law(std::string_view name) {
+    const auto in = [&](const auto& declared) {
+        for (const HistoryField& h : declared)
+            if (h.name == name) return true;
+        return false;
+    };
+    return in(FrictionalLaw::history) || in(NeckLaw::history) || in(BondLaw::history) || in(kRegimeHistory);
+}
+static_assert(pair_history_holds_all(FrictionalLaw::history), "a FrictionalLaw history field is not saved");
+static_assert(pair_history_holds_all(NeckLaw::history), "a NeckLaw history field is not saved");
+static_assert(pair_history_holds_all(BondLaw::history), "a BondLaw history field is not saved");
+static_assert(pair_history_holds_all(kRegimeHistory), "the regime is not saved");
+static_assert(std::apply([](const auto&... f) { return ((f.role != PairRole::History || declared_by_a_law(f.name)) && ...); },
+                         kPairFields),
+              "kPairFields keeps a history field that no law declares");
 
 class Writer {
 public:
@@ -202,10 +235,8 @@ struct CheckpointAccess {
             if (!carries(k)) continue;
             w.put<std::uint32_t>(pl.owner[k]);
             w.put<std::uint32_t>(pl.partner[k]);
-            for (std::uint8_t b : {pl.image[k], pc.touching[k], pc.state[k], pc.equilibrium[k]}) w.put<std::uint8_t>(b);
-            for (const Vec3* v : {&pc.tangential[k], &pc.force[k]}) w.put(*v);
-            for (double v : {pc.normal_elastic[k], pc.normal_sintering[k], pc.viscous_overlap[k], pc.neck_radius[k]})
-                w.put<double>(v);
+            w.put<std::uint8_t>(pl.image[k]);
+            for_each_pair_field(pc, [&](const auto&, const auto& array) { w.put(array[k]); });
         }
         w.tag("END.");
     }
@@ -305,12 +336,9 @@ struct CheckpointAccess {
             if (k == pl.begin[i + 1])
                 rd.corrupt(fmt::format("the contact of particles {} and {} is not in the rebuilt neighbour list",
                                        p.id[i], p.id[j]));
-            pc.touching[k] = rd.get<std::uint8_t>();
-            pc.state[k] = rd.get<std::uint8_t>();
-            pc.equilibrium[k] = rd.get<std::uint8_t>();
-            for (Vec3* v : {&pc.tangential[k], &pc.force[k]}) *v = rd.get<Vec3>();
-            for (double* v : {&pc.normal_elastic[k], &pc.normal_sintering[k], &pc.viscous_overlap[k], &pc.neck_radius[k]})
-                *v = rd.get<double>();
+            for_each_pair_field(pc, [&](const auto&, auto& array) {
+                array[k] = rd.get<typename std::decay_t<decltype(array)>::value_type>();
+            });
         }
         rd.expect_tag("END.");
 

@@ -600,8 +600,9 @@ void Simulation::rebuild() {
     torque_late_.resize(m);
 
     // Every new pair starts fresh, unless the pair touched or had sintered in the old list: then
-    // its history comes along, the tangential displacement oriented as "j relative to i" for the
-    // new lower index. The old list holds a pair at its lower old index.
+    // its history (the History fields of kPairFields) comes along, flipped as declared when the
+    // pair's order swaps, so that "j relative to i" holds for the new lower index. The old list
+    // holds a pair at its lower old index.
     const PairList& old = pairs_before_;
     const PairContacts& oc = pc_before_;
     const bool have_old = old.begin.size() == n + 1;
@@ -611,26 +612,25 @@ void Simulation::rebuild() {
         for (std::uint32_t k = pairs_.begin[i]; k < pairs_.begin[i + 1]; ++k) {
             const std::uint32_t b = order[pairs_.partner[k]];
             const std::uint32_t lo = std::min(a, b), hi = std::max(a, b);
-            pc_.tangential[k] = Vec3{};
-            pc_.force[k] = Vec3{};
-            pc_.normal_elastic[k] = 0.0;
-            pc_.normal_sintering[k] = 0.0;
-            pc_.touching[k] = 0;
-            pc_.state[k] = kFrictional;
-            pc_.viscous_overlap[k] = 0.0;
-            pc_.neck_radius[k] = 0.0;
-            pc_.equilibrium[k] = 0;
-            if (!have_old) continue;
-            for (std::uint32_t q = old.begin[lo]; q < old.begin[lo + 1]; ++q)
-                if (old.partner[q] == hi && (oc.touching[q] || oc.state[q] != kFrictional)) {
-                    pc_.tangential[k] = a < b ? oc.tangential[q] : -oc.tangential[q];
-                    pc_.viscous_overlap[k] = oc.viscous_overlap[q];
-                    pc_.neck_radius[k] = oc.neck_radius[q];
-                    pc_.equilibrium[k] = oc.equilibrium[q];
-                    pc_.state[k] = oc.state[q];
-                    pc_.touching[k] = 1;
-                    break;
+            std::uint32_t q = have_old ? old.begin[lo] : 0;
+            const std::uint32_t q_end = have_old ? old.begin[lo + 1] : 0;
+            while (q < q_end && !(old.partner[q] == hi && (oc.touching[q] || oc.state[q] != kFrictional))) ++q;
+            const bool carried = q < q_end, swapped = !(a < b);
+            for_each_pair_field(pc_, [&](const auto& field, auto& array) {
+                using T = typename std::decay_t<decltype(array)>::value_type;
+                if (!carried || field.role == PairRole::Output) {
+                    array[k] = T{};
+                } else if (field.role == PairRole::Touching) {
+                    array[k] = T{1};
+                } else {
+                    const T& was = (oc.*field.member)[q];
+                    if constexpr (std::is_same_v<T, Vec3>) {
+                        array[k] = swapped && field.swap == OnSwap::Negate ? -was : was;
+                    } else {
+                        array[k] = swapped && field.swap == OnSwap::Negate ? T(-was) : was;
+                    }
                 }
+            });
         }
     }
 

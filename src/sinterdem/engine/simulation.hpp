@@ -19,10 +19,13 @@
 #include <cmath>
 #include <cstdint>
 #include <span>
+#include <string_view>
+#include <tuple>
 #include <unordered_map>
 #include <string>
 #include <vector>
 
+#include "sinterdem/contact/law.hpp"
 #include "sinterdem/contact/pair_parameters.hpp"
 #include "sinterdem/contact/regimes.hpp"
 #include "sinterdem/contact/sintering.hpp"
@@ -97,28 +100,52 @@ struct PairContacts {
     std::vector<std::uint8_t> equilibrium;
 
     // m pairs, all fresh (zero; kFrictional is 0).
-    void resize(std::size_t m) {
-        for_each_array([m](auto& a) { a.assign(m, {}); });
-    }
+    void resize(std::size_t m);
     // m pairs, keeping the values of the first ones (the new ones are zero).
-    void size_to(std::size_t m) {
-        for_each_array([m](auto& a) { a.resize(m); });
-    }
-
-private:
-    template <class F>
-    void for_each_array(F&& f) {
-        f(tangential);
-        f(force);
-        f(normal_elastic);
-        f(normal_sintering);
-        f(touching);
-        f(state);
-        f(viscous_overlap);
-        f(neck_radius);
-        f(equilibrium);
-    }
+    void size_to(std::size_t m);
 };
+
+// What a neighbour rebuild does with an array of PairContacts for a pair that carries over (it
+// touched or has sintered): History is the laws' memory, kept (flipped as declared when the pair's
+// order swaps); Output is the last force evaluation's, zeroed; Touching is set.
+enum class PairRole : std::uint8_t { History, Output, Touching };
+
+// One array of PairContacts, with its role and what a swap of i and j does to it.
+template <class T>
+struct PairField {
+    std::string_view name;
+    PairRole role;
+    OnSwap swap;
+    std::vector<T> PairContacts::*member;
+};
+
+// Every array of PairContacts, once, in the order of the checkpoint's PAIR record. The rebuild's
+// carry-over, the sizing and the checkpoint iterate it; each law declares the history it needs
+// (`history` of FrictionalLaw, NeckLaw, BondLaw and kRegimeHistory) and checkpoint.cpp checks
+// at compile time that every declared field is here, as History, with the same swap.
+inline constexpr auto kPairFields = std::make_tuple(
+    PairField<std::uint8_t>{"touching", PairRole::Touching, OnSwap::Keep, &PairContacts::touching},
+    PairField<std::uint8_t>{"state", PairRole::History, OnSwap::Keep, &PairContacts::state},
+    PairField<std::uint8_t>{"equilibrium", PairRole::History, OnSwap::Keep, &PairContacts::equilibrium},
+    PairField<Vec3>{"tangential", PairRole::History, OnSwap::Negate, &PairContacts::tangential},
+    PairField<Vec3>{"force", PairRole::Output, OnSwap::Negate, &PairContacts::force},
+    PairField<double>{"normal_elastic", PairRole::Output, OnSwap::Keep, &PairContacts::normal_elastic},
+    PairField<double>{"normal_sintering", PairRole::Output, OnSwap::Keep, &PairContacts::normal_sintering},
+    PairField<double>{"viscous_overlap", PairRole::History, OnSwap::Keep, &PairContacts::viscous_overlap},
+    PairField<double>{"neck_radius", PairRole::History, OnSwap::Keep, &PairContacts::neck_radius});
+
+// Calls f(field, array) for every field of kPairFields, in its order.
+template <class Contacts, class F>
+void for_each_pair_field(Contacts& pc, F&& f) {
+    std::apply([&](const auto&... field) { (f(field, pc.*field.member), ...); }, kPairFields);
+}
+
+inline void PairContacts::resize(std::size_t m) {
+    for_each_pair_field(*this, [m](const auto&, auto& a) { a.assign(m, {}); });
+}
+inline void PairContacts::size_to(std::size_t m) {
+    for_each_pair_field(*this, [m](const auto&, auto& a) { a.resize(m); });
+}
 
 // Particle–wall contacts, dense: index p * wall_count + w.
 struct WallContacts {
