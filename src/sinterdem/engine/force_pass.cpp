@@ -17,6 +17,7 @@
 
 #include "sinterdem/contact/frictional_batch.hpp"
 #include "sinterdem/contact/bond.hpp"
+#include "sinterdem/contact/bond_batch.hpp"
 #include "sinterdem/contact/geometry.hpp"
 #include "sinterdem/contact/neck.hpp"
 #include "sinterdem/contact/regimes.hpp"
@@ -140,7 +141,44 @@ double Simulation::compute_forces(bool kick, double half_dt, bool keep_pair_forc
             std::fill_n(batch.damping_ratio, FrictionalBatch::kSize, params[0].damping_ratio);
         }
         int count = 0;  // the batch's fill, kept in a register while it is gathered
+        // Bonds are gathered into their own batch. The contacts are added to the particles in the
+        // order of the pair-by-pair evaluation all the same: once a bond waits, the necks after it
+        // wait too (their forces kept), and every wait ends, in pair order, before the frictional
+        // batch is added and at the end of the layer.
+        BondBatch bonds;
+        struct Waiting {
+            std::uint32_t k, i;
+            int lane;  // in the bond batch; -1: a neck, with its force and torques here
+            Vec3 fk, ti, tj;
+        };
+        constexpr int kMaxWaiting = 2 * BondBatch::kSize;
+        Waiting waiting[kMaxWaiting];
+        int waiting_count = 0, bond_count = 0;
+        auto apply_waiting = [&] {
+            bonds.count = bond_count;
+            if (bond_count > 0) evaluate_bond_batch(bonds, dt);
+            for (int e = 0; e < waiting_count; ++e) {
+                const Waiting& c = waiting[e];
+                const std::uint32_t k = c.k, j = partner[k];
+                if (c.lane < 0) {
+                    apply(k, c.i, j, j >= late_from, c.fk, c.ti, c.tj);
+                    continue;
+                }
+                const int l = c.lane;
+                const Vec3 fk{bonds.fx[l], bonds.fy[l], bonds.fz[l]};
+                pc_force[k] = fk;
+                pc_tangential[k] = {bonds.hx[l], bonds.hy[l], bonds.hz[l]};
+                pc_elastic[k] = bonds.fe[l];
+                pc_.normal_sintering[k] = 0.0;
+                pc_state[k] = kBond;
+                pc_touching[k] = 1;
+                apply(k, c.i, j, j >= late_from, fk, {bonds.tix[l], bonds.tiy[l], bonds.tiz[l]},
+                      {bonds.tjx[l], bonds.tjy[l], bonds.tjz[l]});
+            }
+            waiting_count = bond_count = 0;
+        };
         auto flush = [&] {
+            if (waiting_count > 0) apply_waiting();
             batch.count = count;
             evaluate_frictional_batch(batch, dt);
             for (int l = 0; l < count; ++l) {
@@ -282,13 +320,47 @@ double Simulation::compute_forces(bool kick, double half_dt, bool keep_pair_forc
                     pc_touching[k] = 0;
                     continue;
                 }
+                const std::uint8_t state = next_state(previous, active[pair]);
                 const Vec3 dv = v[j] - vi, wj = w[j];
+                if (state == kBond) {
+                    const int l = bond_count;
+                    bonds.dx[l] = d.x;
+                    bonds.dy[l] = d.y;
+                    bonds.dz[l] = d.z;
+                    bonds.dist2[l] = dist2;
+                    bonds.ri[l] = ri;
+                    bonds.rj[l] = rj;
+                    bonds.dvx[l] = dv.x;
+                    bonds.dvy[l] = dv.y;
+                    bonds.dvz[l] = dv.z;
+                    bonds.wix[l] = wi.x;
+                    bonds.wiy[l] = wi.y;
+                    bonds.wiz[l] = wi.z;
+                    bonds.wjx[l] = wj.x;
+                    bonds.wjy[l] = wj.y;
+                    bonds.wjz[l] = wj.z;
+                    bonds.inv_mi[l] = inv_mi;
+                    bonds.inv_mj[l] = inv_m[j];
+                    bonds.e_star[l] = pp.e_star;
+                    bonds.g_star[l] = pp.g_star;
+                    bonds.damping_ratio[l] = pp.damping_ratio;
+                    bonds.disc[l] = sintering_[pair]->neck_elasticity == NeckElasticity::Disc ? 1.0 : 0.0;
+                    bonds.viscous_overlap[l] = pc_.viscous_overlap[k];
+                    bonds.neck_radius[l] = pc_.neck_radius[k];
+                    const Vec3& h = pc_tangential[k];
+                    bonds.hx[l] = h.x;
+                    bonds.hy[l] = h.y;
+                    bonds.hz[l] = h.z;
+                    waiting[waiting_count++] = {k, i, l, {}, {}, {}};
+                    bond_count = l + 1;
+                    if (bond_count == BondBatch::kSize || waiting_count == kMaxWaiting) apply_waiting();
+                    continue;
+                }
                 const PairKinematics g = pair_kinematics(d.x, d.y, d.z, dist2, ri, rj, dv.x, dv.y, dv.z, wi.x, wi.y,
                                                          wi.z, wj.x, wj.y, wj.z, inv_mi, inv_m[j]);
                 const Vec3 nrm{g.nx, g.ny, g.nz};
                 Vec3& hist = pc_tangential[k];
                 rotate_history_into_plane(hist, nrm);
-                const std::uint8_t state = next_state(previous, active[pair]);
                 carry_shear_history(previous, state, pc_touching[k] != 0, pp.g_star, g.r_star, g.overlap, hist);
                 const ContactForce cf =
                     state == kNeck
@@ -307,8 +379,14 @@ double Simulation::compute_forces(bool kick, double half_dt, bool keep_pair_forc
                 pc_.normal_sintering[k] = fn_sintering;
                 pc_state[k] = state;
                 pc_touching[k] = 1;
+                if (waiting_count > 0) {
+                    waiting[waiting_count++] = {k, i, -1, fk, di * nxf, dj * nxf};
+                    if (waiting_count == kMaxWaiting) apply_waiting();
+                    continue;
+                }
                 apply(k, i, j, j >= late_from, fk, di * nxf, dj * nxf);
             }
+            if (waiting_count > 0) apply_waiting();
             if (count > 0) flush();
             layer_done[s].store(1, std::memory_order_release);
         }
