@@ -68,9 +68,9 @@ endif()
 set(CMAKE_CXX_FLAGS_RELEASE "-O3 -DNDEBUG")
 
 file(GLOB_RECURSE SINTERDEM_SOURCES CONFIGURE_DEPENDS src/sinterdem/*.cpp)
-# The batched bond law, at the build's instruction set: no errno from sqrt and no trapping
-# floating-point exceptions, so its branches become selects; neither changes a result.
-set_source_files_properties(src/sinterdem/contact/bond_batch.cpp PROPERTIES
+# The batched bond and neck laws, at the build's instruction set: no errno from sqrt and no
+# trapping floating-point exceptions, so their branches become selects; neither changes a result.
+set_source_files_properties(src/sinterdem/contact/bond_batch.cpp src/sinterdem/contact/neck_batch.cpp PROPERTIES
   COMPILE_OPTIONS "-fno-math-errno;-fno-trapping-math")
 add_library(sinterdem_lib STATIC ${SINTERDEM_SOURCES})
 # Files named *_base.cpp, *_avx2.cpp and *_avx512.cpp: kernels for one instruction set each, all

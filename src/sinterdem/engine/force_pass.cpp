@@ -15,13 +15,14 @@
 
 #include <fmt/format.h>
 
-#include "sinterdem/contact/frictional_batch.hpp"
 #include "sinterdem/contact/bond.hpp"
 #include "sinterdem/contact/bond_batch.hpp"
+#include "sinterdem/contact/frictional_batch.hpp"
 #include "sinterdem/contact/geometry.hpp"
-#include "sinterdem/contact/neck.hpp"
-#include "sinterdem/contact/regimes.hpp"
 #include "sinterdem/contact/hertz_mindlin.hpp"
+#include "sinterdem/contact/neck.hpp"
+#include "sinterdem/contact/neck_batch.hpp"
+#include "sinterdem/contact/regimes.hpp"
 #include "sinterdem/contact/restitution.hpp"
 #include "sinterdem/contact/sintering.hpp"
 #include "sinterdem/core/constants.hpp"
@@ -146,25 +147,46 @@ double Simulation::compute_forces(bool kick, double half_dt, bool keep_pair_forc
         // wait too (their forces kept), and every wait ends, in pair order, before the frictional
         // batch is added and at the end of the layer.
         BondBatch bonds;
+        NeckBatch necks;
+        enum class Waits : std::uint8_t { Done, Bond, Neck };
         struct Waiting {
             std::uint32_t k, i;
-            int lane;  // in the bond batch; -1: a neck, with its force and torques here
+            Waits kind;  // Done: evaluated, its force and torques here; else its lane in a batch
+            int lane;
             Vec3 fk, ti, tj;
         };
         constexpr int kMaxWaiting = 2 * BondBatch::kSize;
+        static_assert(NeckBatch::kSize == BondBatch::kSize);
         Waiting waiting[kMaxWaiting];
-        int waiting_count = 0, bond_count = 0;
+        int waiting_count = 0, bond_count = 0, neck_count = 0;
         auto apply_waiting = [&] {
             bonds.count = bond_count;
             if (bond_count > 0) evaluate_bond_batch(bonds, dt);
+            necks.count = neck_count;
+            if (neck_count > 0) evaluate_neck_batch(necks, dt);
             for (int e = 0; e < waiting_count; ++e) {
                 const Waiting& c = waiting[e];
                 const std::uint32_t k = c.k, j = partner[k];
-                if (c.lane < 0) {
+                if (c.kind == Waits::Done) {
                     apply(k, c.i, j, j >= late_from, c.fk, c.ti, c.tj);
                     continue;
                 }
                 const int l = c.lane;
+                if (c.kind == Waits::Neck) {
+                    const Vec3 fk{necks.fx[l], necks.fy[l], necks.fz[l]};
+                    pc_.viscous_overlap[k] = necks.viscous_overlap[l];
+                    pc_.neck_radius[k] = necks.neck_radius[l];
+                    pc_.equilibrium[k] = necks.equilibrium[l] != 0.0;
+                    pc_force[k] = fk;
+                    pc_tangential[k] = {necks.hx[l], necks.hy[l], necks.hz[l]};
+                    pc_elastic[k] = necks.fe[l];
+                    pc_.normal_sintering[k] = necks.fs[l];
+                    pc_state[k] = kNeck;
+                    pc_touching[k] = 1;
+                    apply(k, c.i, j, j >= late_from, fk, {necks.tix[l], necks.tiy[l], necks.tiz[l]},
+                          {necks.tjx[l], necks.tjy[l], necks.tjz[l]});
+                    continue;
+                }
                 const Vec3 fk{bonds.fx[l], bonds.fy[l], bonds.fz[l]};
                 pc_force[k] = fk;
                 pc_tangential[k] = {bonds.hx[l], bonds.hy[l], bonds.hz[l]};
@@ -175,7 +197,7 @@ double Simulation::compute_forces(bool kick, double half_dt, bool keep_pair_forc
                 apply(k, c.i, j, j >= late_from, fk, {bonds.tix[l], bonds.tiy[l], bonds.tiz[l]},
                       {bonds.tjx[l], bonds.tjy[l], bonds.tjz[l]});
             }
-            waiting_count = bond_count = 0;
+            waiting_count = bond_count = neck_count = 0;
         };
         auto flush = [&] {
             if (waiting_count > 0) apply_waiting();
@@ -351,9 +373,55 @@ double Simulation::compute_forces(bool kick, double half_dt, bool keep_pair_forc
                     bonds.hx[l] = h.x;
                     bonds.hy[l] = h.y;
                     bonds.hz[l] = h.z;
-                    waiting[waiting_count++] = {k, i, l, {}, {}, {}};
+                    waiting[waiting_count++] = {k, i, Waits::Bond, l, {}, {}, {}};
                     bond_count = l + 1;
                     if (bond_count == BondBatch::kSize || waiting_count == kMaxWaiting) apply_waiting();
+                    continue;
+                }
+                if (state == kNeck && sintering_[pair]->neck_elasticity == NeckElasticity::Disc) {
+                    const SinteringConfig& sc = *sintering_[pair];
+                    const NeckConstants& nc = neck_constants[pair];
+                    const int l = neck_count;
+                    necks.dx[l] = d.x;
+                    necks.dy[l] = d.y;
+                    necks.dz[l] = d.z;
+                    necks.dist2[l] = dist2;
+                    necks.ri[l] = ri;
+                    necks.rj[l] = rj;
+                    necks.dvx[l] = dv.x;
+                    necks.dvy[l] = dv.y;
+                    necks.dvz[l] = dv.z;
+                    necks.wix[l] = wi.x;
+                    necks.wiy[l] = wi.y;
+                    necks.wiz[l] = wi.z;
+                    necks.wjx[l] = wj.x;
+                    necks.wjy[l] = wj.y;
+                    necks.wjz[l] = wj.z;
+                    necks.inv_mi[l] = inv_mi;
+                    necks.inv_mj[l] = inv_m[j];
+                    necks.e_star[l] = pp.e_star;
+                    necks.g_star[l] = pp.g_star;
+                    necks.damping_ratio[l] = pp.damping_ratio;
+                    necks.sin_half[l] = nc.sin_half;
+                    necks.one_minus_cos_half[l] = nc.one_minus_cos_half;
+                    necks.pi_gamma[l] = nc.pi_gamma;
+                    necks.viscosity_factor[l] = nc.viscosity_factor;
+                    using Radius = SinteringConfig::DrivingForceRadius;
+                    necks.r_bar_min[l] = sc.driving_force_radius == Radius::Min ? 1.0 : 0.0;
+                    necks.r_bar_factor[l] = sc.driving_force_radius == Radius::Effective ? 1.0 : 2.0;
+                    necks.tangential_viscosity_ratio[l] = sc.tangential_viscosity_ratio;
+                    necks.from_frictional[l] = previous == kFrictional ? 1.0 : 0.0;
+                    necks.touched[l] = pc_touching[k] != 0 ? 1.0 : 0.0;
+                    necks.viscous_overlap[l] = pc_.viscous_overlap[k];
+                    necks.neck_radius[l] = pc_.neck_radius[k];
+                    necks.equilibrium[l] = pc_.equilibrium[k] != 0 ? 1.0 : 0.0;
+                    const Vec3& h = pc_tangential[k];
+                    necks.hx[l] = h.x;
+                    necks.hy[l] = h.y;
+                    necks.hz[l] = h.z;
+                    waiting[waiting_count++] = {k, i, Waits::Neck, l, {}, {}, {}};
+                    neck_count = l + 1;
+                    if (neck_count == NeckBatch::kSize || waiting_count == kMaxWaiting) apply_waiting();
                     continue;
                 }
                 const PairKinematics g = pair_kinematics(d.x, d.y, d.z, dist2, ri, rj, dv.x, dv.y, dv.z, wi.x, wi.y,
@@ -380,7 +448,7 @@ double Simulation::compute_forces(bool kick, double half_dt, bool keep_pair_forc
                 pc_state[k] = state;
                 pc_touching[k] = 1;
                 if (waiting_count > 0) {
-                    waiting[waiting_count++] = {k, i, -1, fk, di * nxf, dj * nxf};
+                    waiting[waiting_count++] = {k, i, Waits::Done, 0, fk, di * nxf, dj * nxf};
                     if (waiting_count == kMaxWaiting) apply_waiting();
                     continue;
                 }
