@@ -14,9 +14,9 @@
 #include <omp.h>
 
 #include "sinterdem/core/error.hpp"
-#include "sinterdem/engine/interrupt.hpp"
-#include "sinterdem/engine/plausibility.hpp"
-#include "sinterdem/engine/run.hpp"
+#include "sinterdem/core/interrupt.hpp"
+#include "sinterdem/driver/plausibility.hpp"
+#include "sinterdem/driver/run.hpp"
 #include "sinterdem/engine/simulation.hpp"
 #include "sinterdem/generate/specimen.hpp"
 #include "sinterdem/io/case_reader.hpp"

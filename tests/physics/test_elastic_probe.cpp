@@ -13,7 +13,7 @@
 #include "sinterdem/analysis/stress.hpp"
 #include "sinterdem/contact/sintering.hpp"
 #include "sinterdem/core/constants.hpp"
-#include "sinterdem/engine/checkpoint.hpp"
+#include "sinterdem/driver/checkpoint.hpp"
 #include "sinterdem/engine/simulation.hpp"
 #include "sinterdem/generate/specimen.hpp"
 #include "sinterdem/io/case_reader.hpp"

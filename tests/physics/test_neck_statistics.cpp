@@ -21,7 +21,7 @@
 #include "sinterdem/contact/sintering.hpp"
 #include "sinterdem/core/constants.hpp"
 #include "sinterdem/core/error.hpp"
-#include "sinterdem/engine/run.hpp"
+#include "sinterdem/driver/run.hpp"
 #include "sinterdem/engine/simulation.hpp"
 #include "sinterdem/io/case_reader.hpp"
 #include "sinterdem/io/particle_file.hpp"

@@ -18,7 +18,7 @@
 #include <nlohmann/json.hpp>
 
 #include "sinterdem/core/error.hpp"
-#include "sinterdem/engine/run.hpp"
+#include "sinterdem/driver/run.hpp"
 #include "sinterdem/generate/specimen.hpp"
 #include "sinterdem/io/case_reader.hpp"
 #include "sinterdem/io/particle_file.hpp"

@@ -8,7 +8,7 @@
 #include <string>
 
 #include "sinterdem/core/error.hpp"
-#include "sinterdem/engine/checkpoint.hpp"
+#include "sinterdem/driver/checkpoint.hpp"
 #include "sinterdem/engine/simulation.hpp"
 #include "support/rig.hpp"
 

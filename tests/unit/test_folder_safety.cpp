@@ -17,7 +17,7 @@
 #include <nlohmann/json.hpp>
 
 #include "sinterdem/core/error.hpp"
-#include "sinterdem/engine/checkpoint.hpp"
+#include "sinterdem/driver/checkpoint.hpp"
 #include "sinterdem/io/particle_file.hpp"
 #include "sinterdem/output/csv.hpp"
 #include "sinterdem/output/run_folder.hpp"

@@ -1,4 +1,4 @@
-// The run-time plausibility guards (engine/guards.hpp) and the pressure servo in physical
+// The run-time plausibility guards (driver/guards.hpp) and the pressure servo in physical
 // time (engine/simulation.cpp, update_servos), on the die-compaction example shortened with --set
 // and on small rigs: an impossible state or a load that is not applied is a run-time failure
 // (exit 1) naming the quantity, the particles or the wall and the time, with the last good
@@ -13,7 +13,7 @@
 #include <nlohmann/json.hpp>
 
 #include "sinterdem/core/constants.hpp"
-#include "sinterdem/engine/guards.hpp"
+#include "sinterdem/driver/guards.hpp"
 #include "sinterdem/engine/simulation.hpp"
 #include "sinterdem/io/case_reader.hpp"
 #include "support/command.hpp"

@@ -17,7 +17,7 @@
 #include <nlohmann/json.hpp>
 
 #include "sinterdem/core/error.hpp"
-#include "sinterdem/engine/checkpoint.hpp"
+#include "sinterdem/driver/checkpoint.hpp"
 #include "sinterdem/output/run_folder.hpp"
 #include "support/case_text.hpp"
 #include "support/command.hpp"

@@ -284,7 +284,7 @@ public:
     double wall_pressure_area(const Wall& w) const;
 
 private:
-    // engine/checkpoint.cpp saves and restores the whole state.
+    // driver/checkpoint.cpp saves and restores the whole state.
     friend struct CheckpointAccess;
 
     // Names the first particle with a non-finite state (and its contact whose force is not

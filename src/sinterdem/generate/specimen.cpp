@@ -17,7 +17,7 @@
 #include "sinterdem/core/constants.hpp"
 #include "sinterdem/core/deterministic_sum.hpp"
 #include "sinterdem/core/error.hpp"
-#include "sinterdem/engine/interrupt.hpp"
+#include "sinterdem/core/interrupt.hpp"
 #include "sinterdem/engine/simulation.hpp"
 #include "sinterdem/generate/size_distribution.hpp"
 #include "sinterdem/neighbor/cell_grid.hpp"

@@ -13,9 +13,9 @@
 #include <nlohmann/json.hpp>
 
 #include "sinterdem/core/error.hpp"
-#include "sinterdem/engine/checkpoint.hpp"
-#include "sinterdem/engine/interrupt.hpp"
-#include "sinterdem/engine/run.hpp"
+#include "sinterdem/driver/checkpoint.hpp"
+#include "sinterdem/core/interrupt.hpp"
+#include "sinterdem/driver/run.hpp"
 #include "sinterdem/io/case_reader.hpp"
 #include "sinterdem/output/atomic_file.hpp"
 #include "sinterdem/output/csv.hpp"

@@ -1,4 +1,4 @@
-#include "sinterdem/engine/checkpoint.hpp"
+#include "sinterdem/driver/checkpoint.hpp"
 
 #include <algorithm>
 #include <cstring>

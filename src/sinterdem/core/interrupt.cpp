@@ -1,4 +1,4 @@
-#include "sinterdem/engine/interrupt.hpp"
+#include "sinterdem/core/interrupt.hpp"
 
 #include <signal.h>
 

@@ -1,4 +1,4 @@
-#include "sinterdem/engine/run.hpp"
+#include "sinterdem/driver/run.hpp"
 
 #include <omp.h>
 #include <unistd.h>
@@ -20,10 +20,10 @@
 #include "sinterdem/analysis/stress.hpp"
 #include "sinterdem/core/constants.hpp"
 #include "sinterdem/core/error.hpp"
-#include "sinterdem/engine/checkpoint.hpp"
-#include "sinterdem/engine/interrupt.hpp"
-#include "sinterdem/engine/guards.hpp"
-#include "sinterdem/engine/plausibility.hpp"
+#include "sinterdem/driver/checkpoint.hpp"
+#include "sinterdem/core/interrupt.hpp"
+#include "sinterdem/driver/guards.hpp"
+#include "sinterdem/driver/plausibility.hpp"
 #include "sinterdem/engine/simulation.hpp"
 #include "sinterdem/generate/specimen.hpp"
 #include "sinterdem/io/case_writer.hpp"
@@ -592,7 +592,7 @@ private:
         stage_max_ratio_ = stage_max_unbalanced_ = 0.0;
     }
 
-    // The plausibility guard (engine/guards.hpp) on the current state: an implausible state
+    // The plausibility guard (driver/guards.hpp) on the current state: an implausible state
     // is a run-time failure; with RECORD (history rows) the largest overlaps and density so far go
     // to summary.json.
     void check_plausibility(bool record = true) {
@@ -842,7 +842,7 @@ private:
         j["status"] = status_;
         if (!interrupted_by_.empty()) j["interrupted_by"] = interrupted_by_;
         if (!error_.empty()) j["error"] = error_;
-        j["warnings"] = warnings_;  // plausibility warnings of the input (engine/plausibility.hpp)
+        j["warnings"] = warnings_;  // plausibility warnings of the input (driver/plausibility.hpp)
         folder_.record("summary.json");
         write_file_atomically(folder_.path("summary.json"), j.dump(2) + "\n");
     }

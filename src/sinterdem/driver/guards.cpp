@@ -1,4 +1,4 @@
-#include "sinterdem/engine/guards.hpp"
+#include "sinterdem/driver/guards.hpp"
 
 #include <algorithm>
 #include <cmath>

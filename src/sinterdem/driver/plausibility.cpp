@@ -1,4 +1,4 @@
-#include "sinterdem/engine/plausibility.hpp"
+#include "sinterdem/driver/plausibility.hpp"
 
 #include <algorithm>
 #include <limits>
