@@ -27,7 +27,7 @@ namespace sdem {
 struct NeckLaw {
     struct Params {
         const PairParameters& pair;      // E*, G*, ζ
-        const SinteringConfig& config;   // elastic model, r̄ of Eq. 7, η_t
+        const SinteringParameters& config;  // elastic model, r̄ of Eq. 7, η_t
         const NeckConstants& constants;  // constants of the pair of materials at the temperature
     };
     // The pair's history, in place.

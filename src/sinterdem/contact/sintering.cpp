@@ -15,11 +15,11 @@ constexpr double kInf = std::numeric_limits<double>::infinity();
 
 }  // namespace
 
-double half_dihedral_angle(const SinteringConfig& cfg) {
+double half_dihedral_angle(const SinteringParameters& cfg) {
     return 0.5 * cfg.dihedral_angle * kPi / 180.0;
 }
 
-NeckConstants make_neck_constants(const SinteringConfig& cfg, double d_eff, double activation) {
+NeckConstants make_neck_constants(const SinteringParameters& cfg, double d_eff, double activation) {
     const double h = half_dihedral_angle(cfg);
     NeckConstants law;
     law.sin_half = std::sin(h);
@@ -31,7 +31,7 @@ NeckConstants make_neck_constants(const SinteringConfig& cfg, double d_eff, doub
     return law;
 }
 
-double activation_fraction(const SinteringConfig& cfg, double temperature) {
+double activation_fraction(const SinteringParameters& cfg, double temperature) {
     const double x = temperature - cfg.onset_temperature;
     if (!(x > 0.0)) return 0.0;
     if (!(x < cfg.activation_range)) return 1.0;
@@ -39,7 +39,7 @@ double activation_fraction(const SinteringConfig& cfg, double temperature) {
     return f * f * (3.0 - 2.0 * f);
 }
 
-double effective_diffusion(const SinteringConfig& cfg, double temperature) {
+double effective_diffusion(const SinteringParameters& cfg, double temperature) {
     if (!(temperature > 0.0)) return 0.0;
     const double d_gb =
         cfg.diffusion_prefactor * std::exp(-cfg.activation_enthalpy / (kGasConstant * temperature));
@@ -52,11 +52,11 @@ double neck_viscosity(double a, double d_eff) {
     return kPi * a2 * a2 / (8.0 * d_eff);
 }
 
-double sintering_force(const SinteringConfig& cfg, double r_bar, double a) {
+double sintering_force(const SinteringParameters& cfg, double r_bar, double a) {
     return sintering_force(make_neck_constants(cfg, 0.0), r_bar, a);
 }
 
-double max_neck_radius(const SinteringConfig& cfg, double r_min) {
+double max_neck_radius(const SinteringParameters& cfg, double r_min) {
     return r_min * std::sin(half_dihedral_angle(cfg));
 }
 
@@ -89,7 +89,7 @@ Vec3 viscous_tangential_force(double eta_t, double a, double r_star, double d_ef
     return viscous_tangential_coefficient(eta_t, a, r_star, d_eff) * v_t;
 }
 
-NeckPair make_neck_pair(const SinteringConfig& cfg, double e_star, double temperature, double r_star,
+NeckPair make_neck_pair(const SinteringParameters& cfg, double e_star, double temperature, double r_star,
                         double r_min) {
     NeckPair p;
     p.e_star = e_star;
@@ -101,12 +101,12 @@ NeckPair make_neck_pair(const SinteringConfig& cfg, double e_star, double temper
     return p;
 }
 
-NeckStep advance_neck(const SinteringConfig& cfg, const NeckPair& pair, double u, double dt,
+NeckStep advance_neck(const SinteringParameters& cfg, const NeckPair& pair, double u, double dt,
                       const NeckState& state) {
     return advance_neck(make_neck_constants(cfg, pair.d_eff), pair, u, dt, state);
 }
 
-NeckStep advance_neck(const SinteringConfig& cfg, double e_star, double temperature, double r_star,
+NeckStep advance_neck(const SinteringParameters& cfg, double e_star, double temperature, double r_star,
                       double r_min, double u, double dt, const NeckState& state) {
     return advance_neck(cfg, make_neck_pair(cfg, e_star, temperature, r_star, r_min), u, dt, state);
 }

@@ -94,13 +94,13 @@
 #include <limits>
 
 #include "sinterdem/core/vec3.hpp"
-#include "sinterdem/io/case.hpp"
+#include "sinterdem/contact/sintering_parameters.hpp"
 
 namespace sdem {
 
 // Default ratio η_t of the viscous tangential law (MUSEN's default; design B.2): the case key
 // tangential_viscosity_ratio of [interaction.sintering].
-inline constexpr double kDefaultTangentialViscosityRatio = SinteringConfig{}.tangential_viscosity_ratio;
+inline constexpr double kDefaultTangentialViscosityRatio = SinteringParameters{}.tangential_viscosity_ratio;
 // Smallest neck radius used in η, as a fraction of r_min (design B.1): keeps η > 0 at u ~ 0.
 inline constexpr double kNeckFloorFraction = 1e-3;
 
@@ -108,10 +108,10 @@ inline constexpr double kNeckFloorFraction = 1e-3;
 
 // D_eff = D0gb exp(−ΔH/(R T)) δ Ω / (k_B T) [m^5/(N s)] (Eqs. 5–6). 0 for T <= 0, and it
 // underflows to 0 at low T, which makes η infinite: the neck is frozen.
-double effective_diffusion(const SinteringConfig& cfg, double temperature);
+double effective_diffusion(const SinteringParameters& cfg, double temperature);
 
 // s(T) of the activation (see top): 0 up to the onset, 1 from onset + activation_range.
-double activation_fraction(const SinteringConfig& cfg, double temperature);
+double activation_fraction(const SinteringParameters& cfg, double temperature);
 
 // Constants of the neck laws of one pair of materials at one temperature, shared by all its
 // contacts: make_neck_constants(cfg, d_eff, s). Only π/(8 D_eff) and s depend on the temperature.
@@ -125,9 +125,9 @@ struct NeckConstants {
 };
 
 // Ψ/2 [rad], Ψ read in degrees.
-double half_dihedral_angle(const SinteringConfig& cfg);
+double half_dihedral_angle(const SinteringParameters& cfg);
 // D_EFF is the diffusion the neck works with (s D_eff(T) in the engine); ACTIVATION scales F_sint.
-NeckConstants make_neck_constants(const SinteringConfig& cfg, double d_eff, double activation = 1.0);
+NeckConstants make_neck_constants(const SinteringParameters& cfg, double d_eff, double activation = 1.0);
 
 // η = π a^4 / (8 D_eff) [N s/m] (Eq. 4); +inf when D_eff == 0.
 inline double neck_viscosity(const NeckConstants& law, double a) {
@@ -141,11 +141,11 @@ double neck_viscosity(double a, double d_eff);
 inline double sintering_force(const NeckConstants& law, double r_bar, double a) {
     return law.pi_gamma * (4.0 * r_bar * law.one_minus_cos_half + a * law.sin_half);
 }
-double sintering_force(const SinteringConfig& cfg, double r_bar, double a);
+double sintering_force(const SinteringParameters& cfg, double r_bar, double a);
 
 // a_max = r_min sin(Ψ/2) [m] (Eq. 8).
 inline double max_neck_radius(const NeckConstants& law, double r_min) { return r_min * law.sin_half; }
-double max_neck_radius(const SinteringConfig& cfg, double r_min);
+double max_neck_radius(const SinteringParameters& cfg, double r_min);
 
 // a = sqrt(4 R* u) [m] (Coble / Bouvard–McMeeking, design B.1); 0 for u <= 0.
 inline double neck_radius_from_overlap(double r_star, double u) {
@@ -411,18 +411,18 @@ struct NeckPair {
 };
 
 // r̄ of Eq. 7 for cfg.driving_force_radius [m]: 2R* (harmonic), R* (effective) or r_min.
-inline double driving_force_radius_of(const SinteringConfig& cfg, double r_star, double r_min) {
+inline double driving_force_radius_of(const SinteringParameters& cfg, double r_star, double r_min) {
     switch (cfg.driving_force_radius) {
-        case SinteringConfig::DrivingForceRadius::Effective: return r_star;
-        case SinteringConfig::DrivingForceRadius::Min: return r_min;
-        case SinteringConfig::DrivingForceRadius::Harmonic: break;
+        case SinteringParameters::DrivingForceRadius::Effective: return r_star;
+        case SinteringParameters::DrivingForceRadius::Min: return r_min;
+        case SinteringParameters::DrivingForceRadius::Harmonic: break;
     }
     return 2.0 * r_star;
 }
 
 // r_bar = driving_force_radius_of(cfg, r_star, r_min), d_eff = effective_diffusion(cfg,
 // temperature). Temperature in K.
-NeckPair make_neck_pair(const SinteringConfig& cfg, double e_star, double temperature, double r_star,
+NeckPair make_neck_pair(const SinteringParameters& cfg, double e_star, double temperature, double r_star,
                         double r_min);
 
 struct NeckForce {
@@ -531,10 +531,10 @@ inline NeckStep advance_neck(const NeckConstants& law, const NeckPair& pair, dou
     return out;
 }
 // Same with the law of cfg at pair.d_eff.
-NeckStep advance_neck(const SinteringConfig& cfg, const NeckPair& pair, double u, double dt,
+NeckStep advance_neck(const SinteringParameters& cfg, const NeckPair& pair, double u, double dt,
                       const NeckState& state);
 // Same, with the pair built by make_neck_pair(cfg, e_star, temperature, r_star, r_min).
-NeckStep advance_neck(const SinteringConfig& cfg, double e_star, double temperature, double r_star,
+NeckStep advance_neck(const SinteringParameters& cfg, double e_star, double temperature, double r_star,
                       double r_min, double u, double dt, const NeckState& state);
 
 }  // namespace sdem
