@@ -34,3 +34,15 @@ if(SINTERDEM_NM)
       $<TARGET_FILE:sinterdem_lib>)
   set_tests_properties(Build.IsaKernelsShareNoCode PROPERTIES LABELS unit)
 endif()
+
+# The folders of src/sinterdem/ and app/ include each other without a cycle, so that they stack in
+# the layers of docs/design.md.
+find_program(SINTERDEM_PYTHON3 NAMES python3 PATHS /usr/bin NO_DEFAULT_PATH)
+if(NOT SINTERDEM_PYTHON3)
+  find_program(SINTERDEM_PYTHON3 python3)
+endif()
+if(SINTERDEM_PYTHON3)
+  add_test(NAME Build.LayersHaveNoCycle
+    COMMAND ${SINTERDEM_PYTHON3} ${PROJECT_SOURCE_DIR}/tools/check_layers.py ${PROJECT_SOURCE_DIR})
+  set_tests_properties(Build.LayersHaveNoCycle PROPERTIES LABELS unit)
+endif()
