@@ -4,6 +4,7 @@
 #include <unordered_map>
 
 #include "sinterdem/analysis/stress.hpp"
+#include "sinterdem/core/affine_fit.hpp"
 #include "sinterdem/core/deterministic_sum.hpp"
 #include "sinterdem/engine/simulation.hpp"
 
@@ -89,36 +90,11 @@ ProbeState measure(const Simulation& sim) {
 Mat3 fitted_strain(const Simulation& ref, const ProbeState& plus, const ProbeState& minus) {
     const auto& p = ref.particles();
     const std::size_t n = p.size();
-    struct Moments {
-        double count = 0.0;
-        Vec3 x{}, u{};
-        Mat3 xx{}, ux{};
-        Moments& operator+=(const Moments& o) {
-            count += o.count;
-            x += o.x;
-            u += o.u;
-            xx += o.xx;
-            ux += o.ux;
-            return *this;
-        }
-    };
     const Vec3 x0 = n > 0 ? p.x[0] : Vec3{};
-    const Moments m = deterministic_sum<Moments>(n, [&](std::size_t i) {
-        Moments r;
-        const Vec3 x = p.x[i] - x0;
-        const Vec3 u = plus.x.at(p.id[i]) - minus.x.at(p.id[i]);
-        r.count = 1.0;
-        r.x = x;
-        r.u = u;
-        add_outer(r.xx, x, x);
-        add_outer(r.ux, u, x);
-        return r;
+    const AffineFit fit = fit_affine(n, [&](std::size_t i) {
+        return AffinePoint{1.0, p.x[i] - x0, plus.x.at(p.id[i]) - minus.x.at(p.id[i])};
     });
-    const Vec3 xc = (1.0 / m.count) * m.x, uc = (1.0 / m.count) * m.u;
-    Mat3 cxx = m.xx, cux = m.ux;
-    cxx += outer(-m.count * xc, xc);
-    cux += outer(-m.count * uc, xc);
-    Mat3 e = (cux * inverse_or_zero(cxx)).symmetric();
+    Mat3 e = fit.gradient.symmetric();
     e *= 0.5;
     return e;
 }

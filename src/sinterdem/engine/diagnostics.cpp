@@ -20,6 +20,7 @@
 #include "sinterdem/contact/hertz_mindlin.hpp"
 #include "sinterdem/contact/restitution.hpp"
 #include "sinterdem/contact/sintering.hpp"
+#include "sinterdem/core/affine_fit.hpp"
 #include "sinterdem/core/constants.hpp"
 #include "sinterdem/core/deterministic_sum.hpp"
 #include "sinterdem/core/error.hpp"
@@ -146,40 +147,16 @@ double Simulation::kinetic_energy() const {
 }
 
 double Simulation::fluctuating_kinetic_energy() const {
-    // Mass-weighted moments of positions and velocities about the centre of mass, then the
-    // least-squares velocity gradient L = (sum m dv dx^T)(sum m dx dx^T)^-1 of the affine flow.
-    struct Moments {
-        double m = 0.0;
-        Vec3 mx{}, mv{};
-        Mat3 mxx{}, mvx{};
-        Moments& operator+=(const Moments& o) {
-            m += o.m;
-            mx += o.mx;
-            mv += o.mv;
-            mxx += o.mxx;
-            mvx += o.mvx;
-            return *this;
-        }
-    };
+    // The least-squares velocity gradient L of the affine flow, mass-weighted, about the centre of
+    // mass: the kinetic energy of the velocities that flow does not explain.
     const std::size_t n = p_.size();
     if (n == 0) return 0.0;
     const Vec3 x0 = p_.x[0];  // a reference point keeps the sums well conditioned
-    const Moments s = deterministic_sum<Moments>(n, [&](std::size_t i) {
-        const double m = 1.0 / p_.inv_mass[i];
-        const Vec3 x = p_.x[i] - x0;
-        Moments r;
-        r.m = m;
-        r.mx = m * x;
-        r.mv = m * p_.v[i];
-        add_outer(r.mxx, m * x, x);
-        add_outer(r.mvx, m * p_.v[i], x);
-        return r;
+    const AffineFit fit = fit_affine(n, [&](std::size_t i) {
+        return AffinePoint{1.0 / p_.inv_mass[i], p_.x[i] - x0, p_.v[i]};
     });
-    const Vec3 xc = (1.0 / s.m) * s.mx, vc = (1.0 / s.m) * s.mv;
-    Mat3 cxx = s.mxx, cvx = s.mvx;
-    cxx += outer(-s.m * xc, xc);  // central moments
-    cvx += outer(-s.m * vc, xc);
-    const Mat3 grad = cvx * inverse_or_zero(cxx);
+    const Vec3 xc = fit.x_mean, vc = fit.y_mean;
+    const Mat3& grad = fit.gradient;
     return deterministic_sum<double>(n, [&](std::size_t i) {
         const Vec3 x = p_.x[i] - x0 - xc;
         const Vec3 dv = p_.v[i] - vc - grad * x;
@@ -287,37 +264,14 @@ double Simulation::specimen_volume() const {
     const std::size_t n = p_.size();
     if (!(rve_reference_volume_ > 0.0) || rve_reference_id_.size() != n || n < 4) return walls_volume();
     // F = (sum dx dX^T)(sum dX dX^T)^-1 over the centres, dX and dx about their means.
-    struct Moments {
-        double m = 0.0;
-        Vec3 sx{}, sy{};
-        Mat3 xx{}, yx{};
-        Moments& operator+=(const Moments& o) {
-            m += o.m;
-            sx += o.sx;
-            sy += o.sy;
-            xx += o.xx;
-            yx += o.yx;
-            return *this;
-        }
-    };
     const Vec3 x0 = rve_reference_x_[0];
-    const Moments s = deterministic_sum<Moments>(n, [&](std::size_t i) {
-        const auto it = std::lower_bound(rve_reference_id_.begin(), rve_reference_id_.end(), p_.id[i]);
-        const Vec3 x = rve_reference_x_[static_cast<std::size_t>(it - rve_reference_id_.begin())] - x0;
-        const Vec3 y = p_.x[i] - x0;
-        Moments r;
-        r.m = 1.0;
-        r.sx = x;
-        r.sy = y;
-        add_outer(r.xx, x, x);
-        add_outer(r.yx, y, x);
-        return r;
-    });
-    const Vec3 xc = (1.0 / s.m) * s.sx, yc = (1.0 / s.m) * s.sy;
-    Mat3 cxx = s.xx, cyx = s.yx;
-    cxx += outer(-s.m * xc, xc);
-    cyx += outer(-s.m * yc, xc);
-    const Mat3 f = cyx * inverse_or_zero(cxx);
+    const Mat3 f = fit_affine(n, [&](std::size_t i) {
+                       const auto it =
+                           std::lower_bound(rve_reference_id_.begin(), rve_reference_id_.end(), p_.id[i]);
+                       return AffinePoint{
+                           1.0, rve_reference_x_[static_cast<std::size_t>(it - rve_reference_id_.begin())] - x0,
+                           p_.x[i] - x0};
+                   }).gradient;
     const auto& m = f.m;
     const double det = m[0][0] * (m[1][1] * m[2][2] - m[1][2] * m[2][1]) -
                        m[0][1] * (m[1][0] * m[2][2] - m[1][2] * m[2][0]) +
