@@ -149,4 +149,13 @@ void Simulation::rebuild() {
     ++builds_;
 }
 
+void Simulation::update_neighbors(const Drift& drift) {
+    // The usual test (a particle moved or grew by half the skin) only prompts the exact one, which
+    // looks at the pairs of the fast particles (pair_list_may_miss_contact).
+    if (std::sqrt(drift.max_d2) + drift.max_dr > 0.5 * skin_ &&
+        pair_list_may_miss_contact(grid_, box_, p_.x_at_build, p_.radius_at_build, p_.x,
+                                   std::max(drift.max_dr, 0.0), skin_, moved_))
+        rebuild();
+}
+
 }  // namespace sdem

@@ -257,9 +257,7 @@ void Simulation::strain_affinely(const Mat3& g, const Vec3& origin) {
     }
 }
 
-void Simulation::advance(double dt, bool keep_pair_forces) {
-    const std::size_t n = p_.size();
-    last_dt_ = dt;
+void Simulation::refresh_servo_time_if_due() {
     // The servo's time follows the contacts as the automatic step does (every kServoRefresh steps).
     if (steps_ % kServoRefresh == 0 || !(servo_time_ > 0.0))
         for (const Wall& w : walls_)
@@ -267,7 +265,10 @@ void Simulation::advance(double dt, bool keep_pair_forces) {
                 refresh_servo_time();
                 break;
             }
-    const double h = 0.5 * dt;
+}
+
+Simulation::Drift Simulation::kick_and_drift(double dt, double h) {
+    const std::size_t n = p_.size();
     const double alpha = case_.simulation.local_damping;
     // Half kick and drift; the same loop measures how far the particles went since the last
     // neighbour build (needs_rebuild, without a pass of its own). Radii change only with the
@@ -302,22 +303,25 @@ void Simulation::advance(double dt, bool keep_pair_forces) {
     kin_fresh_ = pack;
     contact_velocities_in_rows_ = pack;
     growth_since_build_ = max_dr;
+    return {max_d2, max_dr};
+}
+
+void Simulation::move_walls(double dt) {
     for (auto& w : walls_) {
         w.point += dt * w.velocity;
         if (!w.is_plane()) w.mechanical_radius += dt * w.radial_velocity;
     }
+}
+
+void Simulation::advance(double dt, bool keep_pair_forces) {
+    last_dt_ = dt;
+    refresh_servo_time_if_due();
+    const double h = 0.5 * dt;
+    Drift drift = kick_and_drift(dt, h);
+    move_walls(dt);
     time_ += dt;
-    // New radii (a temperature step) are measured again.
-    if (update_temperature()) {
-        growth_since_build_ = max_dr = max_radius_growth();
-        kin_fresh_ = false;
-    }
-    // The usual test (a particle moved or grew by half the skin) only prompts the exact one, which
-    // looks at the pairs of the fast particles (pair_list_may_miss_contact).
-    if (std::sqrt(max_d2) + max_dr > 0.5 * skin_ &&
-        pair_list_may_miss_contact(grid_, box_, p_.x_at_build, p_.radius_at_build, p_.x, std::max(max_dr, 0.0), skin_,
-                                   moved_))
-        rebuild();
+    update_thermal(drift);
+    update_neighbors(drift);
     // The second half kick rides on the last pass of the forces. The guard against non-finite
     // values rides on it too: a finite velocity times 0 is 0, inf or NaN times 0 is NaN, so the
     // sum it returns is exactly 0, in any order and for any number of threads, unless a velocity

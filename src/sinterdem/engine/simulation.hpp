@@ -293,6 +293,22 @@ private:
     // Takes the reference of specimen_volume() when the RVE becomes the specimen's, drops it when
     // the walls hold the specimen again (after every step).
     void update_rve_reference();
+    // The phases of advance(), in their order.
+    // How far the particles went since the last neighbour build: the largest squared
+    // displacement and the largest growth of a radius [m].
+    struct Drift {
+        double max_d2 = 0.0, max_dr = 0.0;
+    };
+    // Every kServoRefresh steps (and before the first), the servo's time of the current contacts.
+    void refresh_servo_time_if_due();
+    // First half kick (v += h F/m, with local damping) and drift x += dt v; fills the sweep's rows.
+    Drift kick_and_drift(double dt, double h);
+    // Walls move with their velocity, a cylinder's radius with its radial velocity.
+    void move_walls(double dt);
+    // The temperature of the new time; new radii are measured again into DRIFT.
+    void update_thermal(Drift& drift);
+    // Rebuilds the pair list when a pair left out of it may have closed.
+    void update_neighbors(const Drift& drift);
     // Returns whether the radii (and masses) were recomputed.
     bool update_temperature();
     void choose_mass_scaling();

@@ -105,4 +105,12 @@ double Simulation::max_radius_growth() const {
     return max_dr;
 }
 
+void Simulation::update_thermal(Drift& drift) {
+    // New radii (a temperature step) are measured again.
+    if (update_temperature()) {
+        growth_since_build_ = drift.max_dr = max_radius_growth();
+        kin_fresh_ = false;
+    }
+}
+
 }  // namespace sdem
