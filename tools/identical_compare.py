@@ -6,7 +6,7 @@ Every file is compared byte for byte, except what holds wall-clock time or the r
 - summary.json (any JSON file): values of keys ending in "seconds" are masked;
 - *.csv: columns whose name ends in "seconds" are masked (no output column holds wall time today);
 - case.toml (any .toml): the run folder's path is replaced by a placeholder;
-- checkpoints (*.bin starting with SDEMCKPT, layout in src/sinterdem/engine/checkpoint.hpp): the
+- checkpoints (*.bin starting with SDEMCKPT, layout in src/sinterdem/driver/checkpoint.hpp): the
   checksum, the program version, the runner's wall_seconds and the "seconds" values of its
   summary parts are masked; every other byte is compared.
 Prints one verdict per file; exit 0 when every file is identical, 1 otherwise. Standard library only.
