@@ -25,7 +25,7 @@ struct Neck {
     double ri, rj, inv_mi, inv_mj, viscous_overlap, neck_radius;
     std::uint8_t equilibrium, from_frictional, touched;
     sdem::PairParameters pp;
-    sdem::SinteringConfig cfg;
+    sdem::SinteringParameters cfg;
     sdem::NeckConstants constants;
 };
 
@@ -83,7 +83,7 @@ std::vector<Neck> random_necks(std::size_t count) {
         c.cfg.dihedral_angle = 100.0 + 60.0 * unit(rng);
         c.cfg.surface_energy = 1.5;
         c.cfg.driving_force = m % 6 != 0;
-        c.cfg.driving_force_radius = static_cast<sdem::SinteringConfig::DrivingForceRadius>(m % 3);
+        c.cfg.driving_force_radius = static_cast<sdem::SinteringParameters::DrivingForceRadius>(m % 3);
         c.cfg.tangential_viscosity_ratio = m % 8 == 0 ? 0.0 : 0.01 * (0.5 + unit(rng));
         // D_eff from frozen (0) to nearly free.
         const double d_eff = m % 7 == 0 ? 0.0 : std::pow(10.0, -40.0 + 16.0 * unit(rng));
@@ -132,7 +132,7 @@ TEST(NeckBatch, EqualsTheScalarNeckLawToTheBit) {
                 b.e_star[l] = c.pp.e_star, b.g_star[l] = c.pp.g_star, b.damping_ratio[l] = c.pp.damping_ratio;
                 b.sin_half[l] = c.constants.sin_half, b.one_minus_cos_half[l] = c.constants.one_minus_cos_half;
                 b.pi_gamma[l] = c.constants.pi_gamma, b.viscosity_factor[l] = c.constants.viscosity_factor;
-                using Radius = sdem::SinteringConfig::DrivingForceRadius;
+                using Radius = sdem::SinteringParameters::DrivingForceRadius;
                 b.r_bar_min[l] = c.cfg.driving_force_radius == Radius::Min ? 1.0 : 0.0;
                 b.r_bar_factor[l] = c.cfg.driving_force_radius == Radius::Effective ? 1.0 : 2.0;
                 b.tangential_viscosity_ratio[l] = c.cfg.tangential_viscosity_ratio;
