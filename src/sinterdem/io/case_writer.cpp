@@ -5,9 +5,12 @@
 #include <charconv>
 #include <cmath>
 #include <sstream>
+#include <stdexcept>
 
 #include <fmt/format.h>
 #include <toml++/toml.h>
+
+#include "sinterdem/io/case_schema.hpp"
 
 namespace sdem {
 
@@ -118,40 +121,69 @@ std::string shorten_floats(const std::string& in) {
     return out;
 }
 
+// Whether key `k` of `c` holds the default of case.hpp.
+template <class Config>
+bool is_default(const schema::Key<Config>& k, const Config& c) {
+    static const Config defaults{};
+    const schema::Member<Config>& m = k.member;
+    if (k.kind == schema::Kind::Choice) return k.get(c) == k.get(defaults);
+    if (m.number) return c.*m.number == defaults.*m.number;
+    if (m.boolean) return c.*m.boolean == defaults.*m.boolean;
+    if (m.integer) return c.*m.integer == defaults.*m.integer;
+    throw std::logic_error("case schema: no default comparison for key " + std::string(k.name));
+}
+
+// Inserts every key of `table` (of variant `variant`, when >= 0) that the writer does not write
+// by hand, as its write policy says.
+template <class Config>
+void write_keys(toml::table& t, const schema::Table<Config>& table, const Config& c, int variant = -1) {
+    using schema::Kind;
+    for (const schema::Key<Config>& k : table.keys) {
+        if (k.write == schema::Write::Hand || (variant >= 0 && !(k.variants >> variant & 1u))) continue;
+        if (k.write == schema::Write::WhenNotDefault && is_default(k, c)) continue;
+        const schema::Member<Config>& m = k.member;
+        const std::string_view name = k.name;
+        switch (k.kind) {
+            case Kind::Number:
+                if (m.number) t.insert(name, c.*m.number);
+                else if (const auto& v = c.*m.optional_number) t.insert(name, *v);
+                break;
+            case Kind::NumberOrAuto:
+                if (const auto& v = c.*m.optional_number) t.insert(name, *v);
+                else t.insert(name, "auto");
+                break;
+            case Kind::Integer:
+                if (m.integer) t.insert(name, c.*m.integer);
+                else t.insert(name, static_cast<std::int64_t>(c.*m.unsigned_integer));
+                break;
+            case Kind::Boolean: t.insert(name, c.*m.boolean); break;
+            case Kind::String: t.insert(name, c.*m.string); break;
+            case Kind::Choice: t.insert(name, std::string(k.options[static_cast<std::size_t>(k.get(c))])); break;
+            case Kind::Vec3: t.insert(name, vec(c.*m.vec3)); break;
+            case Kind::Booleans3: {
+                const std::array<bool, 3>& b = c.*m.booleans;
+                t.insert(name, toml::array{b[0], b[1], b[2]});
+                break;
+            }
+            case Kind::Numbers: t.insert(name, doubles(c.*m.numbers)); break;
+            case Kind::Table:
+            case Kind::TableArray:
+                throw std::logic_error("case schema: key " + std::string(name) + " must be written by hand");
+        }
+    }
+}
+
 toml::table sintering_table(const SinteringConfig& s) {
     toml::table t;
-    t.insert("onset_temperature", s.onset_temperature);
-    t.insert("atomic_volume", s.atomic_volume);
-    t.insert("diffusion_prefactor", s.diffusion_prefactor);
-    t.insert("activation_enthalpy", s.activation_enthalpy);
-    t.insert("grain_boundary_width", s.grain_boundary_width);
-    t.insert("dihedral_angle", s.dihedral_angle);
+    write_keys(t, schema::sintering_schema(), s);
     // Absent is read back as 0, which only a case without driving force may have.
     if (s.driving_force || s.surface_energy != 0.0) t.insert("surface_energy", s.surface_energy);
-    t.insert("driving_force", s.driving_force);
-    using R = SinteringConfig::DrivingForceRadius;
-    t.insert("driving_force_radius", s.driving_force_radius == R::Min         ? "min"
-                                     : s.driving_force_radius == R::Effective ? "effective"
-                                                                              : "harmonic");
-    t.insert("tangential_viscosity_ratio", s.tangential_viscosity_ratio);
-    t.insert("neck_elasticity", s.neck_elasticity == NeckElasticity::Disc ? "disc" : "hertz");
-    t.insert("activation_range", s.activation_range);
     return t;
 }
 
 toml::table size_table(const SizeDistributionConfig& d) {
     toml::table t;
-    if (d.kind == SizeDistributionConfig::Kind::Lognormal) {
-        t.insert("distribution", "lognormal");
-        t.insert("median_diameter", d.median_diameter);
-        t.insert("sigma_ln", d.sigma_ln);
-        t.insert("min_diameter", d.min_diameter);
-        t.insert("max_diameter", d.max_diameter);
-    } else {
-        t.insert("distribution", "table");
-        t.insert("diameter", doubles(d.diameter));
-        t.insert("cumulative_volume", doubles(d.cumulative_volume));
-    }
+    write_keys(t, schema::size_schema(), d, static_cast<int>(d.kind));
     return inline_table(std::move(t));
 }
 
@@ -179,41 +211,20 @@ toml::table wall_control_table(const WallControl& w) {
 std::string case_to_toml(const Case& c) {
     toml::table root;
 
-    const SimulationConfig& sim = c.simulation;
     toml::table s;
-    if (sim.time_step)
-        s.insert("time_step", *sim.time_step);
-    else
-        s.insert("time_step", "auto");
-    s.insert("time_step_safety", sim.time_step_safety);
-    if (sim.mass_scaling)
-        s.insert("mass_scaling", *sim.mass_scaling);
-    else
-        s.insert("mass_scaling", "auto");
-    s.insert("threads", sim.threads);
-    s.insert("seed", static_cast<std::int64_t>(sim.seed));
-    s.insert("gravity", vec(sim.gravity));
-    if (sim.neighbor_skin) s.insert("neighbor_skin", *sim.neighbor_skin);
-    if (sim.local_damping > 0.0) s.insert("local_damping", sim.local_damping);
+    write_keys(s, schema::simulation_schema(), c.simulation);
     root.insert("simulation", std::move(s));
 
     if (c.domain.present) {
         toml::table d;
-        d.insert("min", vec(c.domain.min));
-        d.insert("max", vec(c.domain.max));
-        d.insert("periodic", toml::array{c.domain.periodic[0], c.domain.periodic[1], c.domain.periodic[2]});
+        write_keys(d, schema::domain_schema(), c.domain);
         root.insert("domain", std::move(d));
     }
 
     toml::array materials;
     for (const MaterialConfig& m : c.materials) {
         toml::table t;
-        t.insert("name", m.name);
-        t.insert("density", m.density);
-        t.insert("young_modulus", m.young_modulus);
-        t.insert("poisson_ratio", m.poisson_ratio);
-        t.insert("thermal_expansion", m.thermal_expansion);
-        t.insert("reference_temperature", m.reference_temperature);
+        write_keys(t, schema::material_schema(), m);
         materials.push_back(std::move(t));
     }
     root.insert("material", std::move(materials));
@@ -222,9 +233,7 @@ std::string case_to_toml(const Case& c) {
     for (const InteractionConfig& ia : c.interactions) {
         toml::table t;
         t.insert("materials", toml::array{ia.material_a, ia.material_b});
-        t.insert("friction", ia.friction);
-        if (ia.restitution) t.insert("restitution", *ia.restitution);
-        if (ia.damping_ratio) t.insert("damping_ratio", *ia.damping_ratio);
+        write_keys(t, schema::interaction_schema(), ia);
         if (ia.sintering) t.insert("sintering", sintering_table(*ia.sintering));
         interactions.push_back(std::move(t));
     }
@@ -234,14 +243,11 @@ std::string case_to_toml(const Case& c) {
     if (c.particles.generate) {
         const GenerateConfig& g = *c.particles.generate;
         toml::table t;
-        t.insert("container", g.container == GenerateConfig::Container::Die ? "die" : "box");
-        t.insert("count", g.count);
-        t.insert("relative_density", g.relative_density);
+        write_keys(t, schema::generate_schema(), g);
         toml::array phases;
         for (const PhaseConfig& ph : g.phases) {
             toml::table p;
-            p.insert("material", ph.material);
-            p.insert("volume_fraction", ph.volume_fraction);
+            write_keys(p, schema::phase_schema(), ph);
             p.insert("size", size_table(ph.size));
             phases.push_back(std::move(p));
         }
@@ -255,19 +261,7 @@ std::string case_to_toml(const Case& c) {
     toml::array walls;
     for (const WallConfig& w : c.walls) {
         toml::table t;
-        t.insert("name", w.name);
-        t.insert("point", vec(w.point));
-        if (w.type == WallConfig::Type::Plane) {
-            t.insert("type", "plane");
-            t.insert("normal", vec(w.normal));
-            if (w.area) t.insert("area", *w.area);
-        } else {
-            t.insert("type", "cylinder");
-            t.insert("axis", vec(w.axis));
-            t.insert("radius", w.radius);
-            if (w.thermal_expansion) t.insert("thermal_expansion", *w.thermal_expansion);
-        }
-        t.insert("material", w.material);
+        write_keys(t, schema::wall_schema(), w, w.type == WallConfig::Type::Plane ? 0 : 1);
         walls.push_back(std::move(t));
     }
     if (!walls.empty()) root.insert("wall", std::move(walls));
@@ -275,29 +269,22 @@ std::string case_to_toml(const Case& c) {
     toml::array stages;
     for (const StageConfig& st : c.stages) {
         toml::table t;
-        t.insert("name", st.name);
-        t.insert("duration", st.duration);
+        write_keys(t, schema::stage_schema(), st);
         t.insert("temperature", pair(st.temperature_start, st.temperature_end));
         toml::table controls;
         for (const auto& [name, control] : st.walls)
             if (control.mode != WallControl::Mode::Fixed) controls.insert(name, wall_control_table(control));
         if (!controls.empty()) t.insert("walls", std::move(controls));
-        if (st.rve != StageConfig::Rve::Auto)
-            t.insert("rve", st.rve == StageConfig::Rve::Walls ? "walls" : "specimen");
         stages.push_back(std::move(t));
     }
     root.insert("stage", std::move(stages));
 
     const OutputConfig& o = c.output;
     toml::table out;
-    if (o.history_every) out.insert("history_every", *o.history_every);
+    write_keys(out, schema::output_schema(), o);
     toml::array track;
     for (std::int64_t id : o.track) track.push_back(id);
     out.insert("track", std::move(track));
-    out.insert("track_every", o.track_every);
-    out.insert("snapshots", o.snapshots ? "stage_end" : "none");
-    out.insert("checkpoint_every", o.checkpoint_every);
-    if (o.elastic_probe) out.insert("elastic_probe", true);
     root.insert("output", std::move(out));
 
     // toml++ sorts the keys of a table; printing each top-level entry on its own keeps the order
@@ -305,8 +292,7 @@ std::string case_to_toml(const Case& c) {
     std::ostringstream text;
     text << "# Resolved case: every default filled in (SI units, angles in degrees).\n";
     for (const std::string& set : c.overrides) text << "# --set " << set << "\n";
-    for (std::string_view section :
-         {"simulation", "domain", "material", "interaction", "particles", "wall", "stage", "output"}) {
+    for (std::string_view section : schema::root_schema().names()) {
         if (const toml::node* n = root.get(section)) {
             toml::table one;
             one.insert(section, *n);
