@@ -1,4 +1,4 @@
-// sinterdem command line (spec §2): run, check, generate, report, sweep, calibrate, --version.
+// sinterdem command line (spec §2): run, check, generate, report, sweep, calibrate, schema, --version.
 #include <climits>
 #include <csignal>
 #include <cstdio>
@@ -20,6 +20,7 @@
 #include "sinterdem/engine/simulation.hpp"
 #include "sinterdem/generate/specimen.hpp"
 #include "sinterdem/io/case_reader.hpp"
+#include "sinterdem/io/case_schema.hpp"
 #include "sinterdem/io/case_writer.hpp"
 #include "sinterdem/output/atomic_file.hpp"
 #include "sinterdem/output/run_folder.hpp"
@@ -188,6 +189,10 @@ int main(int argc, char** argv) {
         ->excludes(calib_force);
     calibrate->add_flag("--quiet", calib_options.quiet, "no progress lines");
 
+    bool schema_markdown = false;
+    auto* schema = app.add_subcommand("schema", "print the case-file reference generated from the case schema");
+    schema->add_flag("--markdown", schema_markdown, "as Markdown: the text of docs/case-reference.md")->required();
+
     try {
         app.parse(argc, argv);
     } catch (const CLI::ParseError& e) {
@@ -214,6 +219,10 @@ int main(int argc, char** argv) {
             return run_command(case_path, run_set, run_options);
         }
         if (*check) return check_command(case_path, check_set);
+        if (*schema) {
+            fmt::print("{}", sdem::schema::case_reference_markdown());
+            return sdem::kExitOk;
+        }
         if (*generate) return generate_command(gen_case, gen_set, gen_out, gen_threads, gen_force, gen_quiet);
         if (*report) return sdem::report_command(report_dir);
         if (*sweep) {

@@ -206,7 +206,7 @@ const Table<SinteringConfig>& sintering_schema() {
             {.name = "tangential_viscosity_ratio", .expected = "a finite number >= 0", .check = non_negative_finite,
              .member = &C::tangential_viscosity_ratio,
              .doc = "η_t ≥ 0 of a neck's viscous shear law F_t = −η_t π a² (2R*)² / (8 D_eff) v_t, as in MUSEN "
-                    "(docs/sintering.md)",
+                    "(docs/sintering-model.md, B.2)",
              .added = true},
             {.name = "neck_elasticity", .kind = Kind::Choice, .options = {"disc", "hertz"},
              .get = [](const C& c) { return c.neck_elasticity == NeckElasticity::Disc ? 0 : 1; },
@@ -396,13 +396,13 @@ const Table<WallControl>& wall_control_schema() {
              .doc = "servo-controlled along the plane normal (radially for a cylinder), ramped linearly from start "
                     "to end over the stage or over `ramp_time`; start `\"current\"` (**added**): from the pressure "
                     "the wall carries when the stage begins (its normal load over its pressure area)",
-             .type = "float or `[start, end]`"},
+             .type = "float or `[start, end]`", .fallback = "one of the three"},
             {.name = "velocity", .kind = Kind::Vec3, .expected = "an array of 3 finite numbers (m/s)",
              .member = &C::velocity, .hand_read = true, .write = Write::Hand, .unit = "m/s",
-             .doc = "prescribed translation"},
+             .doc = "prescribed translation", .fallback = "one of the three"},
             {.name = "radial_velocity", .expected = "a finite number (m/s)", .check = any_finite,
              .member = &C::radial_velocity, .hand_read = true, .write = Write::Hand, .unit = "m/s",
-             .doc = "cylinders only: rate of change of the radius", .added = true},
+             .doc = "cylinders only: rate of change of the radius", .fallback = "one of the three", .added = true},
             {.name = "ramp_time", .expected = "a finite number > 0 (s)", .check = positive_finite,
              .hand_read = true, .write = Write::Hand, .unit = "s",
              .doc = "with `pressure` only: the ramp takes this long, at most the stage duration, and then holds "

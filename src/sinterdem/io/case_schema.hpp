@@ -79,21 +79,21 @@ struct Key {
     // What the reader says it expects ("a finite number > 0 (kg/m^3)"); for a choice, empty means
     // the options joined with "or".
     std::string_view expected = {};
-    Check check = nullptr;               // Number, NumberOrAuto, Numbers
-    std::int64_t lo = 0, hi = 0;         // Integer
+    Check check = nullptr;                       // Number, NumberOrAuto, Numbers
+    std::int64_t lo = 0, hi = 0;                 // Integer
     std::vector<std::string_view> options = {};  // Choice
     int (*get)(const Config&) = nullptr;         // Choice: index of the member's option
     void (*set)(Config&, int) = nullptr;         // Choice
     Member<Config> member = {};
-    bool hand_read = false;              // the section's reader reads it by hand
+    bool hand_read = false;  // the section's reader reads it by hand
     Write write = Write::Always;
-    unsigned variants = ~0u;             // bit k: the key belongs to the section's variant k
+    unsigned variants = ~0u;  // bit k: the key belongs to the section's variant k
     // Reference document.
     std::string_view unit = {};
-    std::string_view doc = {};           // one line: what the key means
-    std::string_view type = {};          // shown instead of the kind's type (keys read by hand)
-    std::string_view fallback = {};      // shown as the default instead of the member's
-    bool added = false;                  // sinterdem's addition to the public interface
+    std::string_view doc = {};       // one line: what the key means
+    std::string_view type = {};      // shown instead of the kind's type (keys read by hand)
+    std::string_view fallback = {};  // shown as the default instead of the member's
+    bool added = false;              // sinterdem's addition to the public interface
 };
 
 // A section whose allowed keys depend on one of them (the type of a wall, the distribution of a
@@ -105,8 +105,8 @@ struct Variant {
 
 template <class Config>
 struct Table {
-    std::string_view path;   // key path of the section in the reference ("interaction.sintering")
-    std::string_view what;   // how messages name it ("[interaction.sintering]")
+    std::string_view path;  // key path of the section in the reference ("interaction.sintering")
+    std::string_view what;  // how messages name it ("[interaction.sintering]")
     std::vector<Key<Config>> keys;
     std::vector<Variant> variants = {};
 
