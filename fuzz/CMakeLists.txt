@@ -10,9 +10,13 @@ set(SINTERDEM_FUZZ_FLAGS -fsanitize=fuzzer-no-link,address,undefined -fno-saniti
   -fno-omit-frame-pointer -g -O1 -include ${CMAKE_CURRENT_SOURCE_DIR}/toml_config.hpp)
 add_library(sinterdem_fuzz_io STATIC
   ${PROJECT_SOURCE_DIR}/src/sinterdem/core/error.cpp
+  ${PROJECT_SOURCE_DIR}/src/sinterdem/io/case_checks.cpp
   ${PROJECT_SOURCE_DIR}/src/sinterdem/io/case_reader.cpp
+  ${PROJECT_SOURCE_DIR}/src/sinterdem/io/case_schema.cpp
+  ${PROJECT_SOURCE_DIR}/src/sinterdem/io/overrides.cpp
   ${PROJECT_SOURCE_DIR}/src/sinterdem/io/particle_file.cpp
-  ${PROJECT_SOURCE_DIR}/src/sinterdem/io/particle_placement.cpp)
+  ${PROJECT_SOURCE_DIR}/src/sinterdem/io/particle_placement.cpp
+  ${PROJECT_SOURCE_DIR}/src/sinterdem/io/toml_guard.cpp)
 target_include_directories(sinterdem_fuzz_io PUBLIC ${PROJECT_SOURCE_DIR}/src)
 target_compile_options(sinterdem_fuzz_io PUBLIC ${SINTERDEM_FUZZ_FLAGS})
 target_link_options(sinterdem_fuzz_io PUBLIC -fsanitize=address,undefined)

@@ -1,5 +1,6 @@
-// The typed case: everything a TOML case file (spec §3) says, after validation, with defaults
-// filled in. io/case_reader.cpp is the only code that knows TOML; the engine reads only this.
+// The typed case: everything a TOML case file (docs/case-reference.md) says, after validation,
+// with defaults filled in. The reader and writer in io/ are the only code that knows TOML; the
+// engine reads only this. io/case_schema.cpp lists every key with the member it binds.
 // All quantities SI (m, s, kg, N, Pa, J, K); angles in degrees as in the file.
 #pragma once
 

@@ -1,3 +1,6 @@
+// The sections of a case file, in the order they are read: each checks its keys against its
+// schema table (io/case_schema.cpp), reads the plain keys through it and the irregular ones by
+// hand (ramps, unions, the particle file, wall controls, checks between keys of one section).
 #include "sinterdem/io/case_reader.hpp"
 
 #include <algorithm>
