@@ -1,4 +1,4 @@
-// sinterdem command line (spec §2): run, check, generate, report, sweep, calibrate, schema, --version.
+// sinterdem command line (docs/interface.md §2): run, check, generate, report, sweep, calibrate, schema, --version.
 #include <climits>
 #include <csignal>
 #include <cstdio>

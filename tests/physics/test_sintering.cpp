@@ -650,7 +650,7 @@ TEST(Sintering, ResultsDoNotDependOnTheMassScaling) {
 // The neck's viscous shear law takes its eta_t from the case (tangential_viscosity_ratio). Two
 // sintering spheres, the second sliding past the first: after one step from a zero shear history
 // the tangential force is keep k_t dt v_t with keep = c_t / (c_t + k_t dt), c_t proportional to
-// eta_t (design B.2), so eta_t = 0 leaves no shear force and ten times eta_t scales it by
+// eta_t (docs/sintering-model.md B.2), so eta_t = 0 leaves no shear force and ten times eta_t scales it by
 // keep(10 c_t) / keep(c_t); the kinematics up to that force are the same for every eta_t.
 TEST(Sintering, NeckShearViscosityComesFromTheCase) {
     rig::ThreadScope one(1);

@@ -1,4 +1,4 @@
-// Case-file reader, particle-file reader and resolved-case writer (spec §3, §4 case.toml).
+// Case-file reader, particle-file reader and resolved-case writer (docs/interface.md §3, §4 case.toml).
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -24,7 +24,7 @@ namespace fs = std::filesystem;
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
 
-// The full example of spec §3, completed so that it is valid on its own: the walls' material
+// The full example of docs/interface.md §3, completed so that it is valid on its own: the walls' material
 // "steel", the NiAl-steel interaction and the "punch" wall the stage refers to are added.
 const std::string kCase = R"toml([simulation]
 time_step = "auto"        # s, or "auto"

@@ -1,4 +1,4 @@
-// The command line as a user meets it: exit codes and messages of the interface (spec §2).
+// The command line as a user meets it: exit codes and messages of the interface (docs/interface.md §2).
 #include <gtest/gtest.h>
 
 #include "support/command.hpp"

@@ -1,5 +1,5 @@
 // Bad command lines and bad input files through the binary: always exit 2, with a message that
-// names the option or the file (spec §2).
+// names the option or the file (docs/interface.md §2).
 #include <gtest/gtest.h>
 
 #include <filesystem>

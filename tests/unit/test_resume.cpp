@@ -1,4 +1,4 @@
-// Checkpoints, --resume, signals and run-time failures through the command line (spec §2,
+// Checkpoints, --resume, signals and run-time failures through the command line (docs/interface.md §2,
 // docs/reliability.md): a run stopped by SIGKILL, SIGINT or SIGTERM and resumed ends with files
 // byte-identical to an uninterrupted run; damaged, foreign or missing checkpoints are refused
 // (exit 2); a run that blows up exits 1 naming the particle and the time and keeps its last good

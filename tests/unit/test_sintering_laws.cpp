@@ -26,7 +26,7 @@ sdem::SinteringConfig nial_nial() { return rig::table1_nial_nial(); }
 sdem::SinteringConfig alumina_alumina() { return rig::table1_alumina_alumina(); }
 sdem::SinteringConfig nial_alumina() { return rig::table1_nial_alumina(); }
 
-// E* of NiAl–NiAl from Table 1 and Eq. 2 (103.5 GPa, design A.1).
+// E* of NiAl–NiAl from Table 1 and Eq. 2 (103.5 GPa, docs/sintering-model.md A.1).
 double e_star_nial() {
     return sdem::effective_young_modulus(183e9, 0.34, 183e9, 0.34);
 }
@@ -130,7 +130,7 @@ TEST(SinteringDiffusion, HandComputedNiAlAt1400C) {
     EXPECT_NEAR(sdem::effective_diffusion(alumina_alumina(), 1273.15), 2.578741e-34, 1e-6 * 2.578741e-34);
 }
 
-// Design A.1 table, printed to 3 significant digits: agree within half a unit of the last one.
+// docs/sintering-model.md A.1 table, printed to 3 significant digits: agree within half a unit of the last one.
 TEST(SinteringDiffusion, ReproducesTheDesignTableForTheThreePairs) {
     const double celsius[] = {1000, 1100, 1200, 1300, 1400};
     const double table[5][3] = {{2.24e-31, 2.58e-34, 2.50e-32},
@@ -219,7 +219,7 @@ TEST(SinteringGeometry, DrivingForceRadiusOfEachChoice) {
 }
 
 TEST(SinteringGeometry, MaximumNeckAndTheOverlapThatReachesIt) {
-    // Design A.1: sin(Ψ/2) = 0.9588 / 0.8949 / 0.9239; B.1: u/r = 0.46 / 0.40 / 0.43 to reach a_max
+    // docs/sintering-model.md A.1: sin(Ψ/2) = 0.9588 / 0.8949 / 0.9239; B.1: u/r = 0.46 / 0.40 / 0.43 to reach a_max
     // for equal spheres, u = a_max^2 / (4 R*) = r sin^2(Ψ/2) / 2.
     const sdem::SinteringConfig cfgs[] = {nial_nial(), alumina_alumina(), nial_alumina()};
     const double sine[] = {0.9588, 0.8949, 0.9239};
@@ -784,7 +784,7 @@ TEST(SinteringNeck, EquilibriumIsKeptWhenTheRadiusReadsBackBelowAmax) {
 TEST(SinteringNeck, MixedPairHasNoDrivingForceAndItsOwnAmax) {
     const auto cfg = nial_alumina();
     const double e_star = sdem::effective_young_modulus(183e9, 0.34, 404e9, 0.232);
-    EXPECT_NEAR(e_star, 139.4e9, 0.05e9);  // design A.1
+    EXPECT_NEAR(e_star, 139.4e9, 0.05e9);  // docs/sintering-model.md A.1
     const auto s = sdem::advance_neck(cfg, e_star, 1673.15, kRStar, kRadius, 3e-8, 1e-2, {1e-8, 0.0});
     EXPECT_EQ(s.force.sintering, 0.0);
     EXPECT_EQ(s.force.total, s.force.maxwell);
@@ -874,7 +874,7 @@ constexpr sdem::NeckElasticity kModels[] = {sdem::NeckElasticity::Hertz, sdem::N
 
 TEST(NeckElasticity, DiscSpringsAreTheRigidPunchOnAHalfSpace) {
     // A rigid partner (E = inf) leaves one half-space: Boussinesq's punch P = 2 a E/(1 − ν^2) δ and
-    // Mindlin's no-slip Q = 8 G a/(2 − ν) δ (Johnson, Contact Mechanics, §3.4 and §3.8).
+    // Mindlin's no-slip Q = 8 G a/(2 − ν) δ (Johnson, Contact Mechanics, 1985, ch. 3).
     const double e = 183e9, nu = 0.34, g = e / (2.0 * (1.0 + nu)), a = 1.3e-6;
     const double es = sdem::effective_young_modulus(e, nu, kInf, 0.3),
                  gs = sdem::effective_shear_modulus(e, nu, kInf, 0.3);

@@ -5,8 +5,8 @@
 //   normal:      F_n = F_s(u − u_v) + c_n du/dt,   c_n = 2 ζ sqrt(m* k_n),
 //   tangential:  F_t^{n+1} = F_t^n + k_t v_t dt (no slip, bonded_tangential_force) + c_t v_t,
 //                c_t = 2 ζ sqrt(m* k_t),
-// k_n = 2 E* a, k_t = 8 G* a for the disc (Boussinesq; Mindlin; Johnson, Contact Mechanics §3.4,
-// §3.8), or Hertz–Mindlin on u − u_v. No failure criterion.
+// k_n = 2 E* a, k_t = 8 G* a for the disc (Boussinesq; Mindlin; Johnson, Contact Mechanics,
+// 1985, ch. 3 and 7), or Hertz–Mindlin on u − u_v. No failure criterion.
 //
 // Sign convention (docs/sign-conventions.md): u > 0 in contact, du/dt = −v_n; F_n > 0 repulsive,
 // < 0 tensile when u < u_v; v_t is the motion of j relative to i at the contact point; F_t acts on i.

@@ -19,7 +19,7 @@
 //   radii (default; r for equal spheres; MUSEN's 2R*), or R* ("effective") or r_min ("min",
 //   the authors' Kratos code; also r for equal spheres): driving_force_radius_of().
 // Neck radius (the paper leaves it out; Coble / Bouvard–McMeeking, as in MUSEN and, to within
-// 2 %, Kratos DEM_sintering_continuum; design doc A.2 item 1, A.3, B.1):
+// 2 %, Kratos DEM_sintering_continuum; docs/sintering-model.md A.2 item 1, A.3, B.1):
 //   a(u) = sqrt(4 R* u) on the total overlap u (0 for u <= 0); irreversible while sintering:
 //   a^{n+1} = min(max(a^n, a(u^{n+1}), a_floor), a_max), a_floor = 1e-3 r_min keeps η > 0.
 // Normal force, Maxwell element (a spring in series with the dashpot η, Eq. 3 and Fig. 2) in
@@ -27,7 +27,7 @@
 // "One elastic neck" (further down), which is integrated the same way with k = 2 E* a:
 //   u = u_e + u_v,   F_M = F_H(u_e) = η du_v/dt,   F_n = F_M − F_sint,
 //   F_H(x) = 4/3 E* sqrt(R*) sgn(x) |x|^{3/2}   (signed Hertz: a bond also carries tension).
-//   Time integration, default: implicit backward Euler on u_v (design B.2): for given u^{n+1}
+//   Time integration, default: implicit backward Euler on u_v (docs/sintering-model.md B.2): for given u^{n+1}
 //   solve  g(u_v) = F_H(u^{n+1} − u_v) − η (u_v − u_v^n)/dt = 0.  g is strictly decreasing and
 //   the root lies between u_v^n and u^{n+1}; it is unconditionally stable, does not ring when
 //   dt ≫ η/k, and keeps F_M on the Hertz curve of u − u_v (to round-off; exactly for a frozen
@@ -37,17 +37,17 @@
 //   and the viscous increment is D − x = β D / s^3 (maxwell_root_reciprocal solves it for 1/s:
 //   a polynomial without iterating for the nearly frozen dashpots, β <= 1/8, Newton above).
 //   For comparison, the Kratos trapezoidal (Crank–Nicolson) update of dF/dt = k (du/dt − F/η)
-//   (design A.2 item 3): incremental in F, its amplification factor (1 − r/2)/(1 + r/2),
+//   (docs/sintering-model.md A.2 item 3): incremental in F, its amplification factor (1 − r/2)/(1 + r/2),
 //   r = k dt/η, tends to −1 for dt ≫ η/k, so it rings on small necks (design E.7).
 //   Once a >= a_max the neck is in equilibrium: viscous flow stops (u_v frozen), F_sint = 0 and
-//   the contact carries its spring's force of u − u_v — the cohesive bond of cooling (design B.7, Kratos A.2
+//   the contact carries its spring's force of u − u_v — the cohesive bond of cooling (docs/sintering-model.md B.7, Kratos A.2
 //   items 2 and 6). F_M is continuous across the switch; the total jumps by +F_sint(a_max).
 //   Equilibrium is a per-contact state (NeckState::equilibrium): once reached it is kept through
 //   any later heating or cooling, also after the neck has been a bond below the onset.
-// Tangential force while sintering, viscous (Bouvard–McMeeking, as in MUSEN; design A.3, B.2):
+// Tangential force while sintering, viscous (Bouvard–McMeeking, as in MUSEN; docs/sintering-model.md A.3, B.2):
 //   F_t = η_t π a^2 (2R*)^2 / (8 D_eff) v_t,  η_t dimensionless (default 0.01), in series with
 //   the neck's shear spring k_t below.
-// Tangential force of a bond after sintering (design B.2, B.7): incremental linear spring k_t,
+// Tangential force of a bond after sintering (docs/sintering-model.md B.2, B.7): incremental linear spring k_t,
 //   no slip: F_t^{n+1} = F_t^n + k_t v_t dt.
 //
 // One elastic neck (NeckElasticity, case key neck_elasticity; docs/sintering.md): the normal spring
@@ -55,9 +55,9 @@
 // model of the neck, x = u − u_v its elastic overlap:
 //   Disc (default): the neck is a bonded disc of radius a joining two elastic half-spaces. A rigid
 //     flat circular punch of radius a on a half-space (E, ν, G) needs P = 2 a E/(1 − ν^2) δ_n
-//     (Boussinesq; Johnson, Contact Mechanics, 1985, §3.4, rigid flat punch) and, without slip,
-//     Q = 8 G a/(2 − ν) δ_t (Mindlin 1949; Johnson §3.8, tangential loading of a circular region,
-//     and §7.2). The two bodies in series add their compliances, which gives the E* of paper Eq. 2
+//     (Boussinesq; Johnson, Contact Mechanics, 1985, ch. 3, rigid flat punch) and, without slip,
+//     Q = 8 G a/(2 − ν) δ_t (Mindlin 1949; Johnson ch. 3, tangential loading of a circular region,
+//     and ch. 7). The two bodies in series add their compliances, which gives the E* of paper Eq. 2
 //     and the G* of pair_parameters.hpp:
 //       k_n = 2 E* a,   k_t = 8 G* a,   F_M = k_n x,   energy E* a x^2 = F_M x / 2.
 //     The Maxwell element keeps this secant form F_M = k_n(a) x while a grows, as Hertz does.
@@ -98,13 +98,13 @@
 
 namespace sdem {
 
-// Default ratio η_t of the viscous tangential law (MUSEN's default; design B.2): the case key
+// Default ratio η_t of the viscous tangential law (MUSEN's default; docs/sintering-model.md B.2): the case key
 // tangential_viscosity_ratio of [interaction.sintering].
 inline constexpr double kDefaultTangentialViscosityRatio = SinteringParameters{}.tangential_viscosity_ratio;
-// Smallest neck radius used in η, as a fraction of r_min (design B.1): keeps η > 0 at u ~ 0.
+// Smallest neck radius used in η, as a fraction of r_min (docs/sintering-model.md B.1): keeps η > 0 at u ~ 0.
 inline constexpr double kNeckFloorFraction = 1e-3;
 
-// --- Material transport and geometry (paper Eqs. 4–8, design B.1) ---------------------------
+// --- Material transport and geometry (paper Eqs. 4–8, docs/sintering-model.md B.1) ---------------------------
 
 // D_eff = D0gb exp(−ΔH/(R T)) δ Ω / (k_B T) [m^5/(N s)] (Eqs. 5–6). 0 for T <= 0, and it
 // underflows to 0 at low T, which makes η infinite: the neck is frozen.
@@ -147,7 +147,7 @@ double sintering_force(const SinteringParameters& cfg, double r_bar, double a);
 inline double max_neck_radius(const NeckConstants& law, double r_min) { return r_min * law.sin_half; }
 double max_neck_radius(const SinteringParameters& cfg, double r_min);
 
-// a = sqrt(4 R* u) [m] (Coble / Bouvard–McMeeking, design B.1); 0 for u <= 0.
+// a = sqrt(4 R* u) [m] (Coble / Bouvard–McMeeking, docs/sintering-model.md B.1); 0 for u <= 0.
 inline double neck_radius_from_overlap(double r_star, double u) {
     return u > 0.0 ? std::sqrt(4.0 * r_star * u) : 0.0;
 }
@@ -258,7 +258,7 @@ inline double maxwell_root_reciprocal(double beta) {
     return y;
 }
 
-// Backward Euler (default, design B.2). Solves g(u_v) = 0 (see top) as s^3 − s = β
+// Backward Euler (default, docs/sintering-model.md B.2). Solves g(u_v) = 0 (see top) as s^3 − s = β
 // (maxwell_root_reciprocal), to round-off; of the two parts of the trial overlap, u_v^{n+1}
 // keeps the smaller one exact (u_v^n plus the viscous increment, or u minus the elastic part).
 // F_M and the stiffness are those of the solved elastic part x, sqrt(R* x) = sqrt(R* D) / s
@@ -334,7 +334,7 @@ inline MaxwellStep maxwell_backward_euler_linear(double k, double eta, double u,
     return s;
 }
 
-// Crank–Nicolson, the Kratos update (design A.2 item 3), for comparison only. The force is the
+// Crank–Nicolson, the Kratos update (docs/sintering-model.md A.2 item 3), for comparison only. The force is the
 // element's own history (it drifts off F_H(u − u_v)); k is the tangent at the old elastic
 // overlap |u^n − u_v^n| (at the trial |u^{n+1} − u_v^n| if that is zero, so a virgin element
 // can load):
@@ -390,7 +390,7 @@ inline Vec3 neck_tangential_force(double k_t, double c_t, const Vec3& v_t, doubl
 // --- Sintering neck ----------------------------------------------------------------------------
 
 // Per-contact memory of a sintering (and later bonded) contact. Zero-initialised at activation:
-// the first step then sets a = a(u) at the overlap present, as Kratos does (design B.1).
+// the first step then sets a = a(u) at the overlap present, as Kratos does (docs/sintering-model.md B.1).
 struct NeckState {
     double viscous_overlap = 0.0;  // u_v [m], accumulated viscous approach
     double neck_radius = 0.0;      // a [m], never decreases; == a_max when it enters equilibrium
@@ -448,7 +448,7 @@ struct BondNormalForce {
     double stiffness = 0.0;  // 2 E* sqrt(R* |u − u_v|) [N/m]
 };
 
-// Normal force of a bonded contact below the onset temperature (design B.7): the neck's spring
+// Normal force of a bonded contact below the onset temperature (docs/sintering-model.md B.7): the neck's spring
 // (see top) on the elastic overlap about the frozen viscous overlap, tension allowed; no failure
 // criterion here. With Hertz equal to signed_hertz and signed_hertz_stiffness of u − u_v.
 inline BondNormalForce cohesive_bond_normal(NeckElasticity model, double e_star, double r_star, double a,

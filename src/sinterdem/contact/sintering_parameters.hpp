@@ -29,7 +29,7 @@ struct SinteringParameters {
     // default, "harmonic"), R* (the effective radius, "effective") or r_min (the authors' code, "min").
     enum class DrivingForceRadius : std::uint8_t { Harmonic, Effective, Min };
     DrivingForceRadius driving_force_radius = DrivingForceRadius::Harmonic;
-    // η_t of the viscous shear law of a neck, F_t = −η_t π a² (2R*)² / (8 D_eff) v_t (design B.2;
+    // η_t of the viscous shear law of a neck, F_t = −η_t π a² (2R*)² / (8 D_eff) v_t (docs/sintering-model.md B.2;
     // added key tangential_viscosity_ratio, >= 0, default MUSEN's 0.01).
     double tangential_viscosity_ratio = 0.01;
     // Springs of the neck and of its bond (added key neck_elasticity = "disc" | "hertz").

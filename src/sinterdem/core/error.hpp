@@ -1,4 +1,4 @@
-// Error types and the exit codes of the public interface (spec §2):
+// Error types and the exit codes of the public interface (docs/interface.md §2):
 // 0 success, 1 run-time failure, 2 bad input or usage, 130/143 interrupted.
 #pragma once
 

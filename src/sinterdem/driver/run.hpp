@@ -1,4 +1,4 @@
-// Runs a case through all its stages and writes the outputs of spec §4 under the run folder.
+// Runs a case through all its stages and writes the outputs of docs/interface.md §4 under the run folder.
 #pragma once
 
 #include <optional>

@@ -36,7 +36,7 @@ namespace sdem {
 namespace {
 
 // Whether every pair is frictional (kFrictional is 0): an OR of the state bytes, which the compiler
-// vectorises (std::any_of, with its early exit, went byte by byte, about 1 % of a step at N = 20 000).
+// vectorises (std::any_of, with its early exit, goes byte by byte).
 bool all_frictional(std::span<const std::uint8_t> state) {
     static_assert(kFrictional == 0);
     std::uint8_t any = 0;

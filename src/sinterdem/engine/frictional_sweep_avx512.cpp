@@ -19,8 +19,8 @@ void sweep_frictional_pairs_avx512(const FrictionalSweep& s, FrictionalBatch& b,
     for (std::uint32_t k0 = k_begin; k0 < k_end; k0 += FrictionalBatch::kSize) {
         const int nb = static_cast<int>(min_u32(FrictionalBatch::kSize, k_end - k0));
         // The next batch's partners, asked for a batch ahead: their rows (in the next layer, beyond
-        // what the hardware prefetcher follows) and their sums (for writing). 5-8 % a step on two
-        // threads, whose sweeps share the cache and memory below the cores' own; none lost on one.
+        // what the hardware prefetcher follows) and their sums (for writing): two threads' sweeps
+        // share the cache and memory below the cores' own, so the rows are asked for early.
         for (std::uint32_t k = k0 + FrictionalBatch::kSize,
                            e = min_u32(k_end, k0 + 2 * FrictionalBatch::kSize);
              k < e; ++k) {

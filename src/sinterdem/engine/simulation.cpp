@@ -327,8 +327,7 @@ void Simulation::advance(double dt, bool keep_pair_forces) {
     // sum it returns is exactly 0, in any order and for any number of threads, unless a velocity
     // is not finite (or so large that the sum of its components overflows). A non-finite force or
     // torque makes the velocity non-finite, and positions change only by dt v, so v and w cover
-    // the whole state. It costs about 6 instructions per particle and step, under 1 % of a step
-    // (docs/reliability.md).
+    // the whole state, at a few instructions per particle and step (docs/reliability.md).
     const bool bad = compute_forces(true, h, keep_pair_forces) != 0.0;
     update_servos(dt);
     update_rve_reference();

@@ -1,4 +1,4 @@
-// Particle size distributions by volume (spec §3, [particles.generate] size): lognormal truncated
+// Particle size distributions by volume (docs/interface.md §3, [particles.generate] size): lognormal truncated
 // to [min_diameter, max_diameter], or a table of cumulative volume fraction against diameter as a
 // laser-diffraction analyser reports it.
 //

@@ -1,4 +1,4 @@
-// Specimen generation for [particles.generate] (spec §3) and its quality metrics.
+// Specimen generation for [particles.generate] (docs/interface.md §3) and its quality metrics.
 //
 // Procedure (docs/specimen-generation.md explains the choices):
 //   1. sizes: per phase, diameters drawn from its distribution by volume (stratified), the
@@ -56,7 +56,7 @@ nlohmann::json specimen_quality(const std::vector<ParticleRecord>& particles, co
 // A few lines for stderr that sum up a quality object.
 std::string quality_summary(const nlohmann::json& quality);
 
-// specimen.csv (the particle-file format of spec §3: id,material,x,y,z,radius; round-trip
+// specimen.csv (the particle-file format of docs/interface.md §3: id,material,x,y,z,radius; round-trip
 // doubles, so a reload gives the same bits) and specimen.vtu (radius, material index, id).
 std::string specimen_csv(const std::vector<ParticleRecord>& particles);
 std::string specimen_vtu(const std::vector<ParticleRecord>& particles, const Case& c);

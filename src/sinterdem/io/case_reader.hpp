@@ -1,4 +1,4 @@
-// Reading a case file (spec §3) into the typed Case of case.hpp. This is the only code that
+// Reading a case file (docs/interface.md §3) into the typed Case of case.hpp. This is the only code that
 // knows TOML; every violation of the format throws InputError with one sentence naming the
 // file, the line, the key path ("wall[1].radius") and what was expected.
 #pragma once

@@ -1,4 +1,4 @@
-// Writing the resolved case (spec §4, case.toml): every default filled in, re-readable by
+// Writing the resolved case (docs/interface.md §4, case.toml): every default filled in, re-readable by
 // parse_case into an identical Case.
 #pragma once
 

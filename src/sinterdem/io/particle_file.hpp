@@ -1,4 +1,4 @@
-// Particle files (spec §3, [particles] file): CSV with a header row naming the columns
+// Particle files (docs/interface.md §3, [particles] file): CSV with a header row naming the columns
 // id,material,x,y,z,radius (required) and vx,vy,vz / wx,wy,wz (optional, each triple complete).
 // Columns are found by header name, in any order; blank lines and lines starting with '#' are
 // skipped. Fields are plain (no CSV quoting). Errors name the file and the line.

@@ -1,4 +1,4 @@
-// The output folder guard of the public interface (spec §2): `run` refuses a folder that holds
+// The output folder guard of the public interface (docs/interface.md §2): `run` refuses a folder that holds
 // the results of another run unless --force or --resume, and --force deletes only files that
 // sinterdem itself wrote there. What was written is kept in a manifest, ".sinterdem-run.json".
 #pragma once
