@@ -1,4 +1,5 @@
-// sinterdem command line (docs/interface.md §2): run, check, generate, report, sweep, calibrate, schema, --version.
+// sinterdem command line (docs/interface.md §2): run, check, generate, report, sweep, calibrate, schema,
+// --version.
 #include <climits>
 #include <csignal>
 #include <cstdio>
@@ -8,10 +9,10 @@
 #include <string>
 #include <vector>
 
-#include <CLI/CLI.hpp>
 #include <fmt/format.h>
-#include <nlohmann/json.hpp>
 #include <omp.h>
+#include <CLI/CLI.hpp>
+#include <nlohmann/json.hpp>
 
 #include "sinterdem/core/error.hpp"
 #include "sinterdem/core/interrupt.hpp"
@@ -50,7 +51,8 @@ int check_command(const std::string& case_path, const Overrides& overrides) {
             // The run itself reports what the engine cannot set up.
         }
     }
-    for (const std::string& w : sdem::plausibility_warnings(c, dt)) fmt::print(stderr, "sinterdem: WARNING: {}\n", w);
+    for (const std::string& w : sdem::plausibility_warnings(c, dt))
+        fmt::print(stderr, "sinterdem: WARNING: {}\n", w);
     fmt::print(stderr, "{}: valid case ({} materials, {} particles, {} walls, {} stages)\n", case_path,
                c.materials.size(), c.particles.records.size(), c.walls.size(), c.stages.size());
     return sdem::kExitOk;
@@ -62,22 +64,25 @@ int generate_command(const std::string& case_path, const Overrides& overrides, c
                      int threads, bool force, bool quiet) {
     sdem::Case c = sdem::read_case(case_path, overrides);
     if (!c.particles.generate)
-        throw sdem::InputError(sdem::input_error_message(case_path, c.line_of("particles.file"), "particles",
-                                                         "the case has no [particles.generate] table to build"));
+        throw sdem::InputError(
+            sdem::input_error_message(case_path, c.line_of("particles.file"), "particles",
+                                      "the case has no [particles.generate] table to build"));
     const int n = threads >= 0 ? threads : c.simulation.threads;
     if (n > 0) omp_set_num_threads(n);
     sdem::RunFolder folder = sdem::RunFolder::prepare(out_dir, force, false, {{"the case file", case_path}});
     const sdem::InterruptScope interrupts;  // the generation polls it (Ctrl-C answered at once)
     sdem::GeneratedSpecimen g = sdem::generate_specimen(c, !quiet);
     sdem::write_specimen_files(folder, g.particles, g.updated_case);
-    g.updated_case.particles.file = std::filesystem::absolute(folder.path("specimen.csv")).lexically_normal().string();
+    g.updated_case.particles.file =
+        std::filesystem::absolute(folder.path("specimen.csv")).lexically_normal().string();
     folder.record("case.toml");
     sdem::write_file_atomically(folder.path("case.toml"), sdem::case_to_toml(g.updated_case));
     nlohmann::json summary;
     summary["specimen"] = g.quality;
     folder.record("summary.json");
     sdem::write_file_atomically(folder.path("summary.json"), summary.dump(2) + "\n");
-    if (!quiet) fmt::print(stderr, "sinterdem: specimen of {} particles in {}\n", g.particles.size(), out_dir);
+    if (!quiet)
+        fmt::print(stderr, "sinterdem: specimen of {} particles in {}\n", g.particles.size(), out_dir);
     return sdem::kExitOk;
 }
 
@@ -130,7 +135,8 @@ int main(int argc, char** argv) {
     run->add_option("--out", out_dir, "output folder")->required();
     run->add_option("--threads", threads, "number of threads (0: all cores)")->check(thread_count());
     run->add_flag("--force", run_options.force, "overwrite the results of another run in the output folder");
-    run->add_flag("--resume", run_options.resume, "continue the run in the output folder from its checkpoint");
+    run->add_flag("--resume", run_options.resume,
+                  "continue the run in the output folder from its checkpoint");
     run->add_flag("--quiet", run_options.quiet, "no progress lines");
     Overrides run_set, check_set, gen_set;
     add_set_option(run, run_set);
@@ -156,42 +162,52 @@ int main(int argc, char** argv) {
 
     sdem::SweepOptions sweep_options;
     int sweep_threads = -1;
-    auto* sweep = app.add_subcommand("sweep", "run a case once per value of one key; tabulate and plot the results");
+    auto* sweep =
+        app.add_subcommand("sweep", "run a case once per value of one key; tabulate and plot the results");
     sweep->add_option("case", sweep_options.case_path, "case file (TOML)")->required();
     sweep->add_option("--out", sweep_options.out_dir, "output folder of the sweep")->required();
-    sweep->add_option("--vary", sweep_options.vary, "the key and its values, e.g. stage.sintering.temperature=1573,1673")
+    sweep
+        ->add_option("--vary", sweep_options.vary,
+                     "the key and its values, e.g. stage.sintering.temperature=1573,1673")
         ->required()
         ->type_name("KEY=V1,V2,...");
     sweep->add_option("--threads", sweep_threads, "number of threads (0: all cores)")->check(thread_count());
-    sweep->add_flag("--force", sweep_options.force, "overwrite the results of an earlier sweep in the output folder");
-    sweep->add_flag("--resume", sweep_options.resume,
-                    "continue an interrupted sweep: keep its finished runs, resume the interrupted one, run the rest");
+    sweep->add_flag("--force", sweep_options.force,
+                    "overwrite the results of an earlier sweep in the output folder");
+    sweep->add_flag(
+        "--resume", sweep_options.resume,
+        "continue an interrupted sweep: keep its finished runs, resume the interrupted one, run the rest");
     sweep->add_flag("--quiet", sweep_options.quiet, "no progress lines");
     add_set_option(sweep, sweep_options.overrides);
 
     sdem::CalibrateOptions calib_options;
     int calib_threads = -1, calib_budget = -1, calib_jobs = -1;
-    auto* calibrate = app.add_subcommand("calibrate", "fit case keys to measured targets (docs/calibration.md)");
+    auto* calibrate =
+        app.add_subcommand("calibrate", "fit case keys to measured targets (docs/calibration.md)");
     calibrate->add_option("case", calib_options.case_path, "case file (TOML)")->required();
     calibrate->add_option("--spec", calib_options.spec_path, "calibration spec (TOML)")->required();
     calibrate->add_option("--out", calib_options.out_dir, "output folder of the calibration")->required();
     calibrate->add_option("--threads", calib_threads, "number of threads of each run (0: all cores)")
         ->check(thread_count());
-    calibrate->add_option("--budget", calib_budget, "most runs of the optimizer (overrides [optimizer].budget)")
+    calibrate
+        ->add_option("--budget", calib_budget, "most runs of the optimizer (overrides [optimizer].budget)")
         ->check(CLI::PositiveNumber);
-    calibrate->add_option("--jobs", calib_jobs,
-                          "runs at once, each in its own process, where the points are known ahead (default: "
-                          "cores / threads of each run, at least 1); the results do not depend on it")
+    calibrate
+        ->add_option("--jobs", calib_jobs,
+                     "runs at once, each in its own process, where the points are known ahead (default: "
+                     "cores / threads of each run, at least 1); the results do not depend on it")
         ->check(CLI::PositiveNumber);
-    auto* calib_force =
-        calibrate->add_flag("--force", calib_options.force, "overwrite an earlier calibration in the output folder");
+    auto* calib_force = calibrate->add_flag("--force", calib_options.force,
+                                            "overwrite an earlier calibration in the output folder");
     calibrate->add_flag("--resume", calib_options.resume, "continue the calibration in the output folder")
         ->excludes(calib_force);
     calibrate->add_flag("--quiet", calib_options.quiet, "no progress lines");
 
     bool schema_markdown = false;
-    auto* schema = app.add_subcommand("schema", "print the case-file reference generated from the case schema");
-    schema->add_flag("--markdown", schema_markdown, "as Markdown: the text of docs/case-reference.md")->required();
+    auto* schema =
+        app.add_subcommand("schema", "print the case-file reference generated from the case schema");
+    schema->add_flag("--markdown", schema_markdown, "as Markdown: the text of docs/case-reference.md")
+        ->required();
 
     try {
         app.parse(argc, argv);
@@ -209,7 +225,8 @@ int main(int argc, char** argv) {
         std::string isas;
         for (const sdem::simd::Isa isa : sdem::simd::supported_isas())
             isas += (isas.empty() ? "" : " ") + std::string(sdem::simd::isa_name(isa));
-        fmt::print("instruction sets: {} (in use: {})\n", isas, sdem::simd::isa_name(sdem::simd::active_isa()));
+        fmt::print("instruction sets: {} (in use: {})\n", isas,
+                   sdem::simd::isa_name(sdem::simd::active_isa()));
         return sdem::kExitOk;
     }
     try {
@@ -244,8 +261,9 @@ int main(int argc, char** argv) {
         fmt::print(stderr, "sinterdem: the simulation failed: {}\n", e.what());
         return sdem::kExitRuntime;
     } catch (const sdem::Interrupted& e) {
-        fmt::print(stderr, "sinterdem: {}; no step had been simulated, so there is no checkpoint: start the command "
-                           "again\n",
+        fmt::print(stderr,
+                   "sinterdem: {}; no step had been simulated, so there is no checkpoint: start the command "
+                   "again\n",
                    e.what());
         return sdem::interrupt_exit_code(e.signal());
     } catch (const std::exception& e) {

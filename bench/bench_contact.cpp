@@ -65,7 +65,8 @@ BENCHMARK(BM_FrictionalBatch)->Arg(0)->Arg(1)->Arg(2);
 // β <= 1/8 takes the polynomial, above it Newton (sintering.hpp, maxwell_root_reciprocal).
 static void BM_MaxwellStep(benchmark::State& state) {
     constexpr int kContacts = 4096;
-    const double e = 103.5e9, r = 2.5e-6, dt = 1e-2, beta = std::pow(10.0, 0.1 * static_cast<double>(state.range(0)));
+    const double e = 103.5e9, r = 2.5e-6, dt = 1e-2,
+                 beta = std::pow(10.0, 0.1 * static_cast<double>(state.range(0)));
     std::mt19937_64 rng(1);
     std::uniform_real_distribution<double> spread(0.5, 2.0);
     std::vector<double> eta, u, uv;

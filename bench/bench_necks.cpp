@@ -106,12 +106,19 @@ void run(benchmark::State& state, double temperature, bool cool_to_bonds) {
     state.counters["contacts"] = sim.contact_count();
     state.counters["necks"] = sim.neck_count();
     state.counters["particle_steps_per_s"] = benchmark::Counter(
-        static_cast<double>(sim.particles().size()) * static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
+        static_cast<double>(sim.particles().size()) * static_cast<double>(state.iterations()),
+        benchmark::Counter::kIsRate);
 }
 
-void BM_Frictional(benchmark::State& state) { run(state, 293.0, false); }
-void BM_Neck(benchmark::State& state) { run(state, 1673.0, false); }
-void BM_Bond(benchmark::State& state) { run(state, 1673.0, true); }
+void BM_Frictional(benchmark::State& state) {
+    run(state, 293.0, false);
+}
+void BM_Neck(benchmark::State& state) {
+    run(state, 1673.0, false);
+}
+void BM_Bond(benchmark::State& state) {
+    run(state, 1673.0, true);
+}
 
 }  // namespace
 

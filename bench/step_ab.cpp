@@ -38,9 +38,10 @@ int main(int argc, char** argv) {
         }
         const double keep_us = 1e6 * seconds[1] / counted[1], skip_us = 1e6 * seconds[0] / counted[0];
         const double n = static_cast<double>(sim.particles().size());
-        std::printf("keeping pair forces: %.1f us/step (%.3g particle-steps/s); not keeping: %.1f us/step (%.3g); "
-                    "ratio %.3f\n",
-                    keep_us, 1e6 * n / keep_us, skip_us, 1e6 * n / skip_us, skip_us / keep_us);
+        std::printf(
+            "keeping pair forces: %.1f us/step (%.3g particle-steps/s); not keeping: %.1f us/step (%.3g); "
+            "ratio %.3f\n",
+            keep_us, 1e6 * n / keep_us, skip_us, 1e6 * n / skip_us, skip_us / keep_us);
         return 0;
     } catch (const std::exception& e) {
         std::fprintf(stderr, "step_ab: %s\n", e.what());

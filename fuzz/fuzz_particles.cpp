@@ -25,8 +25,8 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     c.path = "case.toml";
     c.particles.file = "particles.csv";
     try {
-        c.particles.records =
-            sdem::parse_particle_file(std::string_view(reinterpret_cast<const char*>(data), size), c.particles.file);
+        c.particles.records = sdem::parse_particle_file(
+            std::string_view(reinterpret_cast<const char*>(data), size), c.particles.file);
     } catch (const sdem::InputError&) {
         return 0;
     }

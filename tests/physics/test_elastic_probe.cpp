@@ -251,7 +251,9 @@ struct LatticeCell {
 };
 
 // The four lattices at nearest-neighbour distance d; boxes at least 2.8 d wide.
-LatticeCell simple_cubic(double d) { return {{d, d, d}, {{0, 0, 0}}, {3, 3, 3}}; }
+LatticeCell simple_cubic(double d) {
+    return {{d, d, d}, {{0, 0, 0}}, {3, 3, 3}};
+}
 LatticeCell simple_cubic_turned(double d) {
     const double s = std::sqrt(2.0) * d;
     return {{s, s, d}, {{0, 0, 0}, {0.5, 0.5, 0}}, {2, 2, 3}};
@@ -260,7 +262,9 @@ LatticeCell fcc(double d) {
     const double s = std::sqrt(2.0) * d;
     return {{s, s, s}, {{0, 0, 0}, {0.5, 0.5, 0}, {0.5, 0, 0.5}, {0, 0.5, 0.5}}, {2, 2, 2}};
 }
-LatticeCell fcc_turned(double d) { return {{d, d, std::sqrt(2.0) * d}, {{0, 0, 0}, {0.5, 0.5, 0.5}}, {3, 3, 2}}; }
+LatticeCell fcc_turned(double d) {
+    return {{d, d, std::sqrt(2.0) * d}, {{0, 0, 0}, {0.5, 0.5, 0.5}}, {3, 3, 2}};
+}
 
 // The lattice in its periodic box (the points a quarter cell off the faces), bonded at
 // kBondTemperature, then held at HOLD (below the onset).
@@ -280,13 +284,15 @@ sdem::Case periodic_lattice_case(const LatticeCell& cell, double hold) {
         for (int j = 0; j < cell.count[1]; ++j)
             for (int k = 0; k < cell.count[2]; ++k)
                 for (const Vec3& b : cell.basis)
-                    c.particles.records.push_back(rig::particle(
-                        id++, "m",
-                        {(i + b.x + 0.25) * cell.size.x, (j + b.y + 0.25) * cell.size.y, (k + b.z + 0.25) * cell.size.z},
-                        kRadius));
+                    c.particles.records.push_back(
+                        rig::particle(id++, "m",
+                                      {(i + b.x + 0.25) * cell.size.x, (j + b.y + 0.25) * cell.size.y,
+                                       (k + b.z + 0.25) * cell.size.z},
+                                      kRadius));
     c.domain.present = true;
     c.domain.min = Vec3{};
-    c.domain.max = Vec3{cell.count[0] * cell.size.x, cell.count[1] * cell.size.y, cell.count[2] * cell.size.z};
+    c.domain.max =
+        Vec3{cell.count[0] * cell.size.x, cell.count[1] * cell.size.y, cell.count[2] * cell.size.z};
     c.domain.periodic = {true, true, true};
     c.stages.clear();
     c.stages.push_back(rig::stage("bond", 1.0, kBondTemperature));

@@ -420,7 +420,8 @@ TEST(DampedStability, ClosedFormIsTheStabilityLimitOfTheIntegrator) {
         const RestingSphere r = resting_sphere(zeta);
         const double omega2 = r.k / r.mass, gamma = 2.0 * zeta * std::sqrt(omega2);
         const double critical = sdem::damped_critical_step(omega2, gamma);
-        EXPECT_NEAR(critical * std::sqrt(omega2) / 2.0, std::sqrt(1.0 + 4.0 * zeta * zeta) - 2.0 * zeta, 1e-12);
+        EXPECT_NEAR(critical * std::sqrt(omega2) / 2.0, std::sqrt(1.0 + 4.0 * zeta * zeta) - 2.0 * zeta,
+                    1e-12);
         for (const double f : {0.9, 1.1}) {
             Simulation sim(r.c);
             const double dt = f * critical;
@@ -447,8 +448,8 @@ TEST(DampedStability, ClosedFormIsTheStabilityLimitOfTheIntegrator) {
 }
 
 // time_step_bounds().stability of one sphere on the floor is the closed form of its Gershgorin
-// frequency omega^2 = max(2 (k_n + k_t) / m, 2 k_t r^2 / I) (k_t = 8 G* sqrt(R u)) with gamma = 2 zeta omega; without
-// damping it is 2 / omega. The automatic step is the smaller of 0.2 x 2 / omega and half of it.
+// frequency omega^2 = max(2 (k_n + k_t) / m, 2 k_t r^2 / I) (k_t = 8 G* sqrt(R u)) with gamma = 2 zeta omega;
+// without damping it is 2 / omega. The automatic step is the smaller of 0.2 x 2 / omega and half of it.
 TEST(DampedStability, BoundIsTheClosedFormOfTheParticlesContacts) {
     rig::ThreadScope one(1);
     for (const double zeta : {0.0, 0.3, 3.0}) {
@@ -456,15 +457,17 @@ TEST(DampedStability, BoundIsTheClosedFormOfTheParticlesContacts) {
         Simulation sim(r.c);
         const double u = kR - rig::state_of(sim, 1).x.z;
         const double g_star = kE / (2.0 * (1.0 + kNu)) / (2.0 - kNu);
-        const double kn = 2.0 * kE / (1.0 - kNu * kNu) * std::sqrt(kR * u), kt = 8.0 * g_star * std::sqrt(kR * u);
-        const double omega = std::sqrt(std::max(2.0 * (kn + kt), 2.0 * kt / 0.4) / r.mass);  // rotation: I = 0.4 m r^2
+        const double kn = 2.0 * kE / (1.0 - kNu * kNu) * std::sqrt(kR * u),
+                     kt = 8.0 * g_star * std::sqrt(kR * u);
+        const double omega =
+            std::sqrt(std::max(2.0 * (kn + kt), 2.0 * kt / 0.4) / r.mass);  // rotation: I = 0.4 m r^2
         const Simulation::TimeStepBounds b = sim.time_step_bounds();
         const double expected = 2.0 / omega * (std::sqrt(1.0 + 4.0 * zeta * zeta) - 2.0 * zeta);
         EXPECT_NEAR(b.stability, expected, 1e-9 * expected) << "zeta " << zeta;
         EXPECT_NEAR(b.undamped, 2.0 / omega, 1e-9 * 2.0 / omega);
         EXPECT_EQ(b.particle, 1);
-        EXPECT_EQ(sim.critical_time_step(),
-                  std::min(0.2 * std::min(b.rayleigh, b.undamped), 0.5 * std::min(b.stability, b.rayleigh_damped)));
+        EXPECT_EQ(sim.critical_time_step(), std::min(0.2 * std::min(b.rayleigh, b.undamped),
+                                                     0.5 * std::min(b.stability, b.rayleigh_damped)));
     }
 }
 

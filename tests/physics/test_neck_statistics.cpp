@@ -93,7 +93,8 @@ void expect_vtu_population_as_csv(const fs::path& snapshot) {
     const std::vector<long> codes = vtu_integers(read_text(snapshot / "necks.vtu"), "population");
     ASSERT_EQ(codes.size(), rows.size()) << snapshot;
     const std::map<std::string, long> code_of{{"active", 1}, {"equilibrium", 2}, {"bond", 3}};
-    for (std::size_t k = 0; k < rows.size(); ++k) EXPECT_EQ(codes[k], code_of.at(rows[k].at("population"))) << k;
+    for (std::size_t k = 0; k < rows.size(); ++k)
+        EXPECT_EQ(codes[k], code_of.at(rows[k].at("population"))) << k;
 }
 
 TEST(NeckStatistics, ActiveNecksAreThoseBelowTheirEquilibriumRadius) {
@@ -171,8 +172,8 @@ TEST(NeckStatistics, ResolvedCaseWithTheNeckKeysRerunsToTheSameResults) {
         std::ofstream f(dir / "p.csv");
         f << "id,material,x,y,z,radius\n";
         for (const auto& r : c.particles.records)
-            f << fmt::format("{},{},{},{},{},{}\n", r.id, r.material, r.position.x, r.position.y, r.position.z,
-                             r.radius);
+            f << fmt::format("{},{},{},{},{},{}\n", r.id, r.material, r.position.x, r.position.y,
+                             r.position.z, r.radius);
     }
     c.particles.file = (dir / "p.csv").string();
     c.particles.records = sdem::read_particle_file(c.particles.file);
@@ -184,13 +185,15 @@ TEST(NeckStatistics, ResolvedCaseWithTheNeckKeysRerunsToTheSameResults) {
     const sdem::Case resolved = sdem::read_case((dir / "first" / "case.toml").string());
     EXPECT_FALSE(resolved.simulation.mass_scaling.has_value());
     EXPECT_EQ(resolved.interactions[0].sintering->neck_elasticity, sdem::NeckElasticity::Hertz);
-    EXPECT_EQ(resolved.interactions[1].sintering->driving_force_radius, sdem::SinteringConfig::DrivingForceRadius::Min);
+    EXPECT_EQ(resolved.interactions[1].sintering->driving_force_radius,
+              sdem::SinteringConfig::DrivingForceRadius::Min);
     EXPECT_EQ(resolved.interactions[1].sintering->activation_range, 20.0);
     EXPECT_EQ(resolved.stages[1].rve, sdem::StageConfig::Rve::Specimen);
     o.out_dir = (dir / "second").string();
     ASSERT_EQ(sdem::run_case(resolved, o), sdem::kExitOk);
-    for (const char* f : {"history.csv", "snapshots/hold/necks.csv", "snapshots/hold/particles.csv",
-                          "snapshots/cool/necks.csv", "snapshots/cool/particles.csv", "snapshots/cool/necks.vtu"})
+    for (const char* f :
+         {"history.csv", "snapshots/hold/necks.csv", "snapshots/hold/particles.csv",
+          "snapshots/cool/necks.csv", "snapshots/cool/particles.csv", "snapshots/cool/necks.vtu"})
         EXPECT_TRUE(read_text(dir / "first" / f) == read_text(dir / "second" / f)) << f << " differs";
     const auto a = nlohmann::json::parse(read_text(dir / "first" / "summary.json"));
     const auto b = nlohmann::json::parse(read_text(dir / "second" / "summary.json"));

@@ -3,11 +3,11 @@
 // invariance.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
-#include <string>
-#include <algorithm>
 #include <optional>
+#include <string>
 #include <utility>
 #include <vector>
 
@@ -24,8 +24,8 @@ namespace {
 using sdem::Simulation;
 using sdem::Vec3;
 
-constexpr double kR = 5e-6;      // NiAl radius [m]
-constexpr double kT = 1673.0;    // 1400 °C
+constexpr double kR = 5e-6;    // NiAl radius [m]
+constexpr double kT = 1673.0;  // 1400 °C
 
 sdem::SinteringConfig nial_sintering(double dihedral = 147.0) {
     sdem::SinteringConfig s = rig::table1_nial_nial();
@@ -36,8 +36,8 @@ sdem::SinteringConfig nial_sintering(double dihedral = 147.0) {
 
 // Two NiAl spheres (radii kR and r2) overlapping so that a = a0 at activation, held at 1400 °C
 // for `duration`.
-sdem::Case two_spheres(double a0, double duration, std::optional<double> mass_scaling, double dihedral = 147.0,
-                       double alpha = 0.0, double r2 = kR) {
+sdem::Case two_spheres(double a0, double duration, std::optional<double> mass_scaling,
+                       double dihedral = 147.0, double alpha = 0.0, double r2 = kR) {
     sdem::Case c = rig::base_case(duration);
     c.stages[0].temperature_start = c.stages[0].temperature_end = kT;
     c.materials.push_back(rig::material("NiAl", 5910.0, 183e9, 0.34));
@@ -127,8 +127,8 @@ TEST(Sintering, FreeSinteringOfTwoSpheresFollowsTheInertiaFreeLaw) {
             const double mid = 0.5 * (lo + hi);
             (closed_form_time(0.15 * kR, mid) < dt_dem ? lo : hi) = mid;
         }
-        std::printf("a = %.2f r: DEM %.2f s, law %.2f s after 0.15 r; law's a at the DEM time %.4f r\n", marks[m],
-                    dt_dem, dt_law, lo / kR);
+        std::printf("a = %.2f r: DEM %.2f s, law %.2f s after 0.15 r; law's a at the DEM time %.4f r\n",
+                    marks[m], dt_dem, dt_law, lo / kR);
         EXPECT_NEAR(lo / (marks[m] * kR), 1.0, 0.01);
     }
     // Growth exponent d ln a / d ln t near 1/6 (Coble-type grain-boundary law), with t counted
@@ -150,7 +150,8 @@ double closed_form_radius(double a1, double elapsed, double external_force = 0.0
 
 // Time the engine's neck takes to grow from 0.15 kR to 0.25 kR with the given r̄ choice; the
 // run lasts a little longer than the law needs from the activation at 0.1 kR.
-double engine_growth_time(sdem::SinteringConfig::DrivingForceRadius choice, double r2, double law_from_activation) {
+double engine_growth_time(sdem::SinteringConfig::DrivingForceRadius choice, double r2,
+                          double law_from_activation) {
     const double duration = 1.1 * law_from_activation + 5.0;
     sdem::Case c = two_spheres(0.1 * kR, duration, std::nullopt, 147.0, 0.0, r2);
     c.interactions[0].sintering->driving_force_radius = choice;
@@ -180,13 +181,15 @@ TEST(Sintering, DrivingForceRadiusOfEachChoiceFollowsItsLaw) {
     for (const Choice& c : {Choice{R::Harmonic, kR, "harmonic"}, Choice{R::Effective, kR, "effective"},
                             Choice{R::Harmonic, 0.5 * kR, "harmonic"}, Choice{R::Min, 0.5 * kR, "min"}}) {
         const double r_star = kR * c.r2 / (kR + c.r2);
-        const double r_bar = c.choice == R::Harmonic ? 2.0 * r_star : c.choice == R::Effective ? r_star : c.r2;
+        const double r_bar = c.choice == R::Harmonic    ? 2.0 * r_star
+                             : c.choice == R::Effective ? r_star
+                                                        : c.r2;
         const double law = closed_form_time(0.15 * kR, 0.25 * kR, 147.0, 0.0, r_bar, r_star);
         const double half = closed_form_time(0.15 * kR, 0.25 * kR, 147.0, 0.0, 0.5 * r_bar, r_star);
-        const double dem =
-            engine_growth_time(c.choice, c.r2, closed_form_time(0.1 * kR, 0.25 * kR, 147.0, 0.0, r_bar, r_star));
-        std::printf("r2 = %.2f r, %-9s: DEM %.3f s, law %.3f s (with r̄/2: %.3f s)\n", c.r2 / kR, c.name, dem, law,
-                    half);
+        const double dem = engine_growth_time(
+            c.choice, c.r2, closed_form_time(0.1 * kR, 0.25 * kR, 147.0, 0.0, r_bar, r_star));
+        std::printf("r2 = %.2f r, %-9s: DEM %.3f s, law %.3f s (with r̄/2: %.3f s)\n", c.r2 / kR, c.name, dem,
+                    law, half);
         EXPECT_NEAR(dem / law, 1.0, 0.02) << c.name << ", r2 = " << c.r2;
         EXPECT_GT(half, 1.5 * law);
     }
@@ -228,12 +231,14 @@ TEST(Sintering, PressureAssistedPairFollowsTheInertiaFreeLaw) {
         if (t0 < 0) return;
         if (s.time() - t0 > 20.0)  // the servo has taken up the creep rate
             worst_force = std::max(worst_force, std::abs(s.walls()[1].normal_force / force - 1.0));
-        if (samples.empty() || s.time() - t0 >= static_cast<double>(samples.size()) * 20.0) samples.emplace_back(s.time() - t0, a);
+        if (samples.empty() || s.time() - t0 >= static_cast<double>(samples.size()) * 20.0)
+            samples.emplace_back(s.time() - t0, a);
     });
     ASSERT_GT(t0, 0.0) << "the neck never reached 0.15 r";
     ASSERT_GE(samples.size(), 4u);
     // Without the load the neck would be much smaller: the test sees the pressure.
-    EXPECT_GT(closed_form_radius(0.15 * kR, samples.back().first, force) / closed_form_radius(0.15 * kR, samples.back().first),
+    EXPECT_GT(closed_form_radius(0.15 * kR, samples.back().first, force) /
+                  closed_form_radius(0.15 * kR, samples.back().first),
               1.05);
     for (const auto& [t, a] : samples) {
         const double law = closed_form_radius(0.15 * kR, t, force);
@@ -296,9 +301,9 @@ void run_stages(Simulation& sim, AfterStep&& after_step, AfterStage&& after_stag
 // the cluster is statically indeterminate: if the bond lengths do not all scale alike, the bonds
 // must take up the difference. Returns the largest change of a bond force during the reheating.
 double cluster_bond_force_change_on_reheating(const char* centre_material, sdem::NeckElasticity model) {
-    std::vector<sdem::StageConfig> stages{rig::stage("sinter", 20.0, kT), rig::stage("cool", 40.0, kT),
-                                          rig::stage("rest", 20.0, 1000.0), rig::stage("reheat", 40.0, 1000.0),
-                                          rig::stage("rest again", 20.0, 1200.0)};
+    std::vector<sdem::StageConfig> stages{
+        rig::stage("sinter", 20.0, kT), rig::stage("cool", 40.0, kT), rig::stage("rest", 20.0, 1000.0),
+        rig::stage("reheat", 40.0, 1000.0), rig::stage("rest again", 20.0, 1200.0)};
     stages[1].temperature_end = 1000.0;
     stages[3].temperature_end = 1200.0;
     sdem::Case c = two_phase_case(std::move(stages), 140.0 / 5e4, model);
@@ -314,11 +319,14 @@ double cluster_bond_force_change_on_reheating(const char* centre_material, sdem:
         }
     Simulation sim(c);
     std::vector<double> before;
-    run_stages(sim, [](const Simulation&) {}, [&](const Simulation& s, const sdem::StageConfig& st) {
-        if (st.name == "rest") before = s.pair_contacts().normal_elastic;
-    });
+    run_stages(
+        sim, [](const Simulation&) {},
+        [&](const Simulation& s, const sdem::StageConfig& st) {
+            if (st.name == "rest") before = s.pair_contacts().normal_elastic;
+        });
     const auto& pc = sim.pair_contacts();
-    EXPECT_EQ(sim.neighbor_builds(), 1u) << "the pair list was rebuilt: bond forces cannot be compared by index";
+    EXPECT_EQ(sim.neighbor_builds(), 1u)
+        << "the pair list was rebuilt: bond forces cannot be compared by index";
     int bonds = 0;
     double change = 0.0;
     for (std::size_t k = 0; k < sim.pairs().size(); ++k) {
@@ -341,8 +349,9 @@ void expect_heated_single_phase_bonded_cluster_stays_stress_free(sdem::NeckElast
     const double e_star = 1.0 / ((1 - 0.34 * 0.34) / 183e9 + (1 - 0.232 * 0.232) / 404e9);
     const double du = 0.5 * 4.1e-6 * 200.0 * kR;
     const double scale = sdem::neck_normal_spring(model, e_star, 0.5 * kR, 0.1 * kR, du).force;
-    std::printf("largest bond-force change on reheating: NiAl cluster %.3g N, Al2O3 centre %.3g N (scale %.3g N)\n",
-                single, mixed, scale);
+    std::printf(
+        "largest bond-force change on reheating: NiAl cluster %.3g N, Al2O3 centre %.3g N (scale %.3g N)\n",
+        single, mixed, scale);
     EXPECT_LT(single, 1e-3 * scale);
     EXPECT_GT(mixed, 0.1 * scale);
 }
@@ -371,7 +380,8 @@ void expect_free_bonded_pair_follows_both_expansions_without_force(sdem::NeckEla
     run_stages(
         sim,
         [&](const Simulation& s) {
-            if (uv_rel < 0 && s.pair_contacts().state[0] == sdem::kBond) uv_rel = s.pair_contacts().viscous_overlap[0];
+            if (uv_rel < 0 && s.pair_contacts().state[0] == sdem::kBond)
+                uv_rel = s.pair_contacts().viscous_overlap[0];
         },
         [](const Simulation&, const sdem::StageConfig&) {});
     ASSERT_GT(uv_rel, 0.0) << "the neck never became a bond";
@@ -555,8 +565,8 @@ TEST(Sintering, NeckStopsAtTheEquilibriumRadius) {
 // (7.4e-6 against the pair's mean expansion); when it is NiAl, heating does. Neither may reopen the
 // flow: u_v stays as stored to the bit, F_sint stays 0, the flag stays set.
 void equilibrium_neck_stays_in_equilibrium(const char* small, const char* large) {
-    std::vector<sdem::StageConfig> stages{rig::stage("settle", 40.0, 1573.0), rig::stage("cool", 60.0, 1573.0),
-                                          rig::stage("heat", 60.0, 1473.0),
+    std::vector<sdem::StageConfig> stages{rig::stage("settle", 40.0, 1573.0),
+                                          rig::stage("cool", 60.0, 1573.0), rig::stage("heat", 60.0, 1473.0),
                                           rig::stage("cool below onset", 80.0, 1673.0),
                                           rig::stage("reheat", 80.0, 1000.0)};
     stages[1].temperature_end = 1473.0;
@@ -567,7 +577,7 @@ void equilibrium_neck_stays_in_equilibrium(const char* small, const char* large)
     const double r_small = 0.3 * kR, r_large = kR;
     const double r_star = r_small * r_large / (r_small + r_large);
     const double a_max = r_small * std::sin(0.5 * 147.0 * sdem::kPi / 180.0);  // nial_sintering's Psi
-    const double u0 = 1.02 * a_max * a_max / (4.0 * r_star);  // a(u0) just above a_max
+    const double u0 = 1.02 * a_max * a_max / (4.0 * r_star);                   // a(u0) just above a_max
     c.particles.records.push_back(rig::particle(1, large, {0, 0, 0}, r_large));
     c.particles.records.push_back(rig::particle(2, small, {r_small + r_large - u0, 0, 0}, r_small));
     Simulation sim(c);
@@ -699,15 +709,16 @@ TEST(Sintering, NeckShearViscosityComesFromTheCase) {
 // shear state at one instant makes the packing collapse dynamically (0.04 on this specimen,
 // 0.1-0.25 at the onsets of 500 particles).
 TEST(Sintering, ActivationOfALoadedPackingStaysQuasiStatic) {
-    sdem::Case c = sdem::read_case(std::string(SINTERDEM_SOURCE_DIR) + "/examples/niAl_al2o3_hot_pressing.toml",
-                                   {"particles.generate.count=300", "wall.die.radius=1.8e-5"});
+    sdem::Case c =
+        sdem::read_case(std::string(SINTERDEM_SOURCE_DIR) + "/examples/niAl_al2o3_hot_pressing.toml",
+                        {"particles.generate.count=300", "wall.die.radius=1.8e-5"});
     c.stages.resize(2);
     c.stages[0].duration = 600.0;
     c.stages[0].temperature_start = c.stages[0].temperature_end = 1173.0;
     for (auto& [name, control] : c.stages[0].walls) control.ramp_time = 300.0;
     c.stages[1].temperature_start = 1173.0;
     c.stages[1].temperature_end = 1573.0;
-    c.stages[1].duration = 1600.0;  // 15 K/min
+    c.stages[1].duration = 1600.0;   // 15 K/min
     c.simulation.time_step = 0.099;  // the main job's step; "auto" mass scaling follows it
     const sdem::GeneratedSpecimen g = sdem::generate_specimen(c, false);
     Simulation sim(g.updated_case);
@@ -733,6 +744,7 @@ TEST(Sintering, ActivationOfALoadedPackingStaysQuasiStatic) {
         }
     }
     EXPECT_GT(sim.neck_count(), 100) << "the contacts did not become necks";
-    std::printf("largest unbalanced-force ratio in heating %.4f at %.1f K (limit 2e-2)\n", worst, worst_temperature);
+    std::printf("largest unbalanced-force ratio in heating %.4f at %.1f K (limit 2e-2)\n", worst,
+                worst_temperature);
     EXPECT_LT(worst, 2e-2);
 }

@@ -74,8 +74,9 @@ size = {{ distribution = "lognormal", median_diameter = 6e-6, sigma_ln = 0.2, mi
         if (o.punch) s += casetext::plane("punch", "[0.0, 0.0, 1.0]", "[0.0, 0.0, -1.0]");
         s += casetext::cylinder("die", "[0.0, 0.0, 0.0]", "[0.0, 0.0, 1.0]", fmt::format("{}", o.die_radius));
     } else {
-        s += fmt::format("[domain]\nmin = [0.0, 0.0, 0.0]\nmax = [{0}, {0}, {0}]\nperiodic = [{1}, {1}, true]\n",
-                         o.box, o.periodic ? "true" : "false");
+        s += fmt::format(
+            "[domain]\nmin = [0.0, 0.0, 0.0]\nmax = [{0}, {0}, {0}]\nperiodic = [{1}, {1}, true]\n", o.box,
+            o.periodic ? "true" : "false");
     }
     s += "\n[[stage]]\n" + o.stage + "\n\n[output]\nsnapshots = \"stage_end\"\n" + o.output_lines;
     return s;
@@ -288,15 +289,16 @@ TEST(Specimen, ResolvedCaseRerunsToTheSameResults) {
     o.die_radius = 2.2e-5;
     o.density = 0.5;
     o.mass_scaling = "\"auto\"";
-    o.stage = "name = \"press\"\nduration = 5e-5\nwalls.punch = { pressure = [0.0, 5e6] }\n\n[[stage]]\n"
-              "name = \"release\"\nduration = 2.5e-5\nwalls.punch = { pressure = [5e6, 0.0] }";
+    o.stage =
+        "name = \"press\"\nduration = 5e-5\nwalls.punch = { pressure = [0.0, 5e6] }\n\n[[stage]]\n"
+        "name = \"release\"\nduration = 2.5e-5\nwalls.punch = { pressure = [5e6, 0.0] }";
     o.output_lines = "track = [0, 7]\ntrack_every = 5\nhistory_every = 5e-6\n";
     const fs::path dir = fresh_dir("rerun"), first = dir / "first", second = dir / "second";
     fs::create_directories(dir);
     std::ofstream(dir / "case.toml") << case_text(o);
     const auto run = [](const fs::path& c, const fs::path& out) {
-        const std::string cmd = fmt::format("OMP_NUM_THREADS=1 '{}' run '{}' --out '{}' --quiet", SINTERDEM_BINARY,
-                                            c.string(), out.string());
+        const std::string cmd = fmt::format("OMP_NUM_THREADS=1 '{}' run '{}' --out '{}' --quiet",
+                                            SINTERDEM_BINARY, c.string(), out.string());
         return std::system(cmd.c_str());
     };
     ASSERT_EQ(run(dir / "case.toml", first), 0);
@@ -307,8 +309,9 @@ TEST(Specimen, ResolvedCaseRerunsToTheSameResults) {
     EXPECT_NE(read_text(first / "case.toml").find("file = 'specimen.csv'"), std::string::npos);
     EXPECT_EQ(fs::path(resolved.particles.file), fs::absolute(first / "specimen.csv").lexically_normal());
     ASSERT_EQ(run(first / "case.toml", second), 0);
-    for (const char* f : {"history.csv", "track.csv", "snapshots/press/particles.csv", "snapshots/press/necks.csv",
-                          "snapshots/release/particles.csv", "snapshots/release/necks.csv"}) {
+    for (const char* f :
+         {"history.csv", "track.csv", "snapshots/press/particles.csv", "snapshots/press/necks.csv",
+          "snapshots/release/particles.csv", "snapshots/release/necks.csv"}) {
         ASSERT_TRUE(fs::exists(first / f)) << f;
         EXPECT_TRUE(read_text(first / f) == read_text(second / f)) << f << " differs";
     }

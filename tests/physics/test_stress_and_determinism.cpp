@@ -75,9 +75,11 @@ void place_particles(sdem::Case& c, std::mt19937_64& rng, int n, double spread, 
         rs.push_back(r);
     }
     for (int k = 0; k < n; ++k) {
-        const Vec3 v{v0 * (2.0 * unit(rng) - 1.0), v0 * (2.0 * unit(rng) - 1.0), v0 * (2.0 * unit(rng) - 1.0)};
+        const Vec3 v{v0 * (2.0 * unit(rng) - 1.0), v0 * (2.0 * unit(rng) - 1.0),
+                     v0 * (2.0 * unit(rng) - 1.0)};
         const double w0 = v0 / kRadius;
-        const Vec3 w{w0 * (2.0 * unit(rng) - 1.0), w0 * (2.0 * unit(rng) - 1.0), w0 * (2.0 * unit(rng) - 1.0)};
+        const Vec3 w{w0 * (2.0 * unit(rng) - 1.0), w0 * (2.0 * unit(rng) - 1.0),
+                     w0 * (2.0 * unit(rng) - 1.0)};
         c.particles.records.push_back(rig::particle(k + 1, "NiAl", xs[k], rs[k], v, w));
     }
 }
@@ -94,7 +96,8 @@ void fill_die(sdem::Case& c, std::mt19937_64& rng, int n, double die_radius, dou
                    x.z <= height - closeness * r;
         },
         [&](std::mt19937_64& g) {
-            return Vec3{die_radius * (2.0 * unit(g) - 1.0), die_radius * (2.0 * unit(g) - 1.0), height * unit(g)};
+            return Vec3{die_radius * (2.0 * unit(g) - 1.0), die_radius * (2.0 * unit(g) - 1.0),
+                        height * unit(g)};
         });
 }
 
@@ -203,7 +206,8 @@ TEST(RveStress, Eq17EqualsEq18InPeriodicBox) {
     }
     for (std::size_t k = 0; k < xs.size(); ++k) {
         const Vec3 v{0.05 * (2 * unit(rng) - 1), 0.05 * (2 * unit(rng) - 1), 0.05 * (2 * unit(rng) - 1)};
-        c.particles.records.push_back(rig::particle(static_cast<std::int64_t>(k + 1), "NiAl", xs[k], rs[k], v));
+        c.particles.records.push_back(
+            rig::particle(static_cast<std::int64_t>(k + 1), "NiAl", xs[k], rs[k], v));
     }
     sdem::Simulation sim(c);
     shake(sim, 5);
@@ -272,7 +276,9 @@ TEST(ForceBalance, ParticlesPlusWallsSumToZeroInPeriodicSlab) {
     place_particles(
         c, rng, 100, 0.25, 0.88, 0.2,
         [&](const Vec3& x, double r) { return x.z >= 0.88 * r && x.z <= height - 0.88 * r; },
-        [&](std::mt19937_64& g) { return Vec3{len * unit(g), len * unit(g), height * unit(g)}; });
+        [&](std::mt19937_64& g) {
+            return Vec3{len * unit(g), len * unit(g), height * unit(g)};
+        });
     sdem::Simulation sim(c);
     for (int round = 0; round < 3; ++round) {
         shake(sim, 5);
@@ -372,7 +378,8 @@ RestMeasures rest_measures(const sdem::Simulation& sim) {
     RestMeasures m;
     double unbalanced = 0.0, total = 0.0;
     for (std::size_t i = 0; i < p.size(); ++i) {
-        const double ke = 0.5 * sdem::norm2(p.v[i]) / p.inv_mass[i] + 0.5 * sdem::norm2(p.w[i]) / p.inv_inertia[i];
+        const double ke =
+            0.5 * sdem::norm2(p.v[i]) / p.inv_mass[i] + 0.5 * sdem::norm2(p.w[i]) / p.inv_inertia[i];
         if (contacts[i] >= 4) {
             m.skeleton_kinetic += ke;
             unbalanced += sdem::norm(p.f[i]);
@@ -458,19 +465,21 @@ TEST(StaticPacking, RveStressEqualsPunchPressure) {
         floor_err = wall_named(sim, "floor").normal_force / target - 1.0;
         rest = rest_measures(sim);
         ke_ratio = rest.skeleton_kinetic / elastic_energy(sim);
-        if (std::abs(punch_err) < 1e-3 && std::abs(floor_err) < 1e-3 && ke_ratio < 1e-4 && rest.unbalanced < 1e-4)
+        if (std::abs(punch_err) < 1e-3 && std::abs(floor_err) < 1e-3 && ke_ratio < 1e-4 &&
+            rest.unbalanced < 1e-4)
             break;
     }
     const sdem::Mat3 s = sdem::rve_stress_from_contacts(sim).total.symmetric();
     omp_set_num_threads(saved_threads);
     const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    std::printf("    %zu particles, %d rattlers; approach %llu steps, total %llu steps, %.2f s\n", sim.particles().size(),
-                rest.rattlers, static_cast<unsigned long long>(approach_steps),
+    std::printf("    %zu particles, %d rattlers; approach %llu steps, total %llu steps, %.2f s\n",
+                sim.particles().size(), rest.rattlers, static_cast<unsigned long long>(approach_steps),
                 static_cast<unsigned long long>(steps), secs);
-    std::printf("    punch %+.2e, floor %+.2e; skeleton KE/E_el %.2e, rattler KE/E_el %.2e, unbalanced %.2e\n",
-                punch_err, floor_err, ke_ratio, rest.rattler_kinetic / elastic_energy(sim), rest.unbalanced);
-    std::printf("    sigma_zz = %.6g Pa (-p = %.6g Pa), rel. error %+.2e; sigma_xx %.4g, sigma_yy %.4g\n", s.m[2][2],
-                -p, s.m[2][2] / -p - 1.0, s.m[0][0], s.m[1][1]);
+    std::printf(
+        "    punch %+.2e, floor %+.2e; skeleton KE/E_el %.2e, rattler KE/E_el %.2e, unbalanced %.2e\n",
+        punch_err, floor_err, ke_ratio, rest.rattler_kinetic / elastic_energy(sim), rest.unbalanced);
+    std::printf("    sigma_zz = %.6g Pa (-p = %.6g Pa), rel. error %+.2e; sigma_xx %.4g, sigma_yy %.4g\n",
+                s.m[2][2], -p, s.m[2][2] / -p - 1.0, s.m[0][0], s.m[1][1]);
     ASSERT_GT(touching_pairs(sim), 300);
     EXPECT_LT(ke_ratio, 1e-4) << "the skeleton is not at rest after " << steps << " steps";
     EXPECT_LT(rest.unbalanced, 1e-4) << "the skeleton is not in equilibrium after " << steps << " steps";
@@ -510,7 +519,9 @@ sdem::Case determinism_case() {
     place_particles(
         c, rng, 500, 0.3, 0.97, 2.0,
         [&](const Vec3& x, double r) { return x.y >= r && x.y <= ly - r && x.z >= r && x.z <= lz - r; },
-        [&](std::mt19937_64& g) { return Vec3{lx * unit(g), ly * unit(g), lz * unit(g)}; });
+        [&](std::mt19937_64& g) {
+            return Vec3{lx * unit(g), ly * unit(g), lz * unit(g)};
+        });
     return c;
 }
 
@@ -542,7 +553,9 @@ Snapshot run_determinism_case(int threads, int steps, double dt) {
     return snapshot_of(sim);
 }
 
-bool bit_equal(const Vec3& a, const Vec3& b) { return std::memcmp(&a, &b, sizeof(Vec3)) == 0; }
+bool bit_equal(const Vec3& a, const Vec3& b) {
+    return std::memcmp(&a, &b, sizeof(Vec3)) == 0;
+}
 
 // The force loops write per-pair slots and reduce in a fixed order, and every global sum is blocked
 // with a fixed block size, so results must be bit-identical for any thread count.
@@ -605,7 +618,8 @@ sdem::Case periodic_lattice_case(int m) {
             for (int ix = 0; ix < m; ++ix) {
                 Vec3 x{(ix + 0.5) * spacing, (iy + 0.5) * spacing, (iz + 0.5) * spacing};
                 for (int k = 0; k < 3; ++k) x[k] += 0.02 * kRadius * (2.0 * unit(rng) - 1.0);
-                const Vec3 v = 5.0 * Vec3{2.0 * unit(rng) - 1.0, 2.0 * unit(rng) - 1.0, 2.0 * unit(rng) - 1.0};
+                const Vec3 v =
+                    5.0 * Vec3{2.0 * unit(rng) - 1.0, 2.0 * unit(rng) - 1.0, 2.0 * unit(rng) - 1.0};
                 const Vec3 w = (1.0 / kRadius) * Vec3{2.0 * unit(rng) - 1.0, 2.0 * unit(rng) - 1.0, 0.0};
                 c.particles.records.push_back(
                     rig::particle(++id, "NiAl", x, kRadius * (0.96 + 0.08 * unit(rng)), v, w));
@@ -648,8 +662,8 @@ TEST(ForcePass, ParticleForcesAreTheirPairSumsAcrossThePeriodicZBoundary) {
             EXPECT_GE(pl.partner[k], pl.layer_begin[layers - 1]);
             late_touching += sim.pair_contacts().touching[k];
         }
-        std::printf("    %d^3 particles, %zu layers, %zu late pairs (%zu touching), %d touching pairs\n", m, layers,
-                    pl.late.size(), late_touching, touching_pairs(sim));
+        std::printf("    %d^3 particles, %zu layers, %zu late pairs (%zu touching), %d touching pairs\n", m,
+                    layers, pl.late.size(), late_touching, touching_pairs(sim));
         ASSERT_GE(layers, 3u);
         ASSERT_GT(late_touching, 20u);
         expect_particle_forces_are_pair_sums(sim);
@@ -670,7 +684,8 @@ TEST(ForcePass, ALatePairThatLetsGoLeavesNoForceBehind) {
     c.domain.max = {len, len, len};
     c.domain.periodic = {true, true, true};
     const double gap = 0.99 * kRadius, v0 = 0.5;
-    c.particles.records.push_back(rig::particle(1, "NiAl", {0.5 * len, 0.5 * len, gap}, kRadius, {0.1, 0, v0}, {}));
+    c.particles.records.push_back(
+        rig::particle(1, "NiAl", {0.5 * len, 0.5 * len, gap}, kRadius, {0.1, 0, v0}, {}));
     c.particles.records.push_back(
         rig::particle(2, "NiAl", {0.5 * len, 0.5 * len, len - gap}, kRadius, {0, 0.2, -v0}, {}));
     sdem::Simulation sim(c);
@@ -717,7 +732,8 @@ TEST(Determinism, LayerSweepIsBitIdenticalForOneTwoAndThreeThreads) {
     for (const int m : {14, 15}) {
         const Snapshot one = run_lattice_case(m, 1, 100);
         ASSERT_GE(one.id.size(), sdem::kParallelMin);
-        std::printf("    %d^3 particles, 100 steps, %llu neighbour builds\n", m, static_cast<unsigned long long>(one.builds));
+        std::printf("    %d^3 particles, 100 steps, %llu neighbour builds\n", m,
+                    static_cast<unsigned long long>(one.builds));
         ASSERT_GT(one.builds, 1u) << "no rebuild: the test would not exercise the re-ordering";
         for (const int threads : {2, 3}) {
             const Snapshot other = run_lattice_case(m, threads, 100);
@@ -776,35 +792,39 @@ TEST_P(ForcePassOnEveryIsa, EqualsTheBasePathToTheBit) {
             c.materials.push_back(rig::material("Al2O3", 3950.0, 380e9, 0.25));
             for (const char* other : {"NiAl", "Al2O3", "punch", "die"})
                 c.interactions.push_back(rig::restitution("Al2O3", other, 0.3, 0.2));
-            for (std::size_t k = 0; k < c.particles.records.size(); k += 3) c.particles.records[k].material = "Al2O3";
+            for (std::size_t k = 0; k < c.particles.records.size(); k += 3)
+                c.particles.records[k].material = "Al2O3";
         }
         for (const int threads : {1, 2}) {
             omp_set_num_threads(threads);
             const Run vec = run(c, GetParam()), ref = run(c, sdem::simd::Isa::base);
             ASSERT_GT(ref.state.builds, 1u);
             ASSERT_GT(ref.force.size(), 50u);
-            std::printf("    %s, %d thread(s): %zu touching pairs, %llu builds\n", name, threads, ref.force.size(),
-                        static_cast<unsigned long long>(ref.state.builds));
+            std::printf("    %s, %d thread(s): %zu touching pairs, %llu builds\n", name, threads,
+                        ref.force.size(), static_cast<unsigned long long>(ref.state.builds));
             EXPECT_EQ(vec.state.builds, ref.state.builds);
             ASSERT_EQ(vec.touching, ref.touching);
             int differing = 0;
             for (std::size_t k = 0; k < ref.state.id.size(); ++k)
-                if (!(bit_equal(vec.state.x[k], ref.state.x[k]) && bit_equal(vec.state.v[k], ref.state.v[k]) &&
-                      bit_equal(vec.state.w[k], ref.state.w[k]) && bit_equal(vec.state.f[k], ref.state.f[k]) &&
-                      bit_equal(vec.state.t[k], ref.state.t[k])))
+                if (!(bit_equal(vec.state.x[k], ref.state.x[k]) &&
+                      bit_equal(vec.state.v[k], ref.state.v[k]) &&
+                      bit_equal(vec.state.w[k], ref.state.w[k]) &&
+                      bit_equal(vec.state.f[k], ref.state.f[k]) && bit_equal(vec.state.t[k], ref.state.t[k])))
                     ++differing;
             EXPECT_EQ(differing, 0) << name << ": particles";
             differing = 0;
             for (std::size_t k = 0; k < ref.force.size(); ++k)
-                if (!(bit_equal(vec.force[k], ref.force[k]) && bit_equal(vec.tangential[k], ref.tangential[k]) &&
-                      std::bit_cast<std::uint64_t>(vec.elastic[k]) == std::bit_cast<std::uint64_t>(ref.elastic[k])))
+                if (!(bit_equal(vec.force[k], ref.force[k]) &&
+                      bit_equal(vec.tangential[k], ref.tangential[k]) &&
+                      std::bit_cast<std::uint64_t>(vec.elastic[k]) ==
+                          std::bit_cast<std::uint64_t>(ref.elastic[k])))
                     ++differing;
             EXPECT_EQ(differing, 0) << name << ": pair contacts";
         }
     }
     omp_set_num_threads(saved);
 }
-INSTANTIATE_TEST_SUITE_P(Isa, ForcePassOnEveryIsa, ::testing::Values(sdem::simd::Isa::avx2, sdem::simd::Isa::avx512),
-                         isa_test_name);
+INSTANTIATE_TEST_SUITE_P(Isa, ForcePassOnEveryIsa,
+                         ::testing::Values(sdem::simd::Isa::avx2, sdem::simd::Isa::avx512), isa_test_name);
 
 }  // namespace

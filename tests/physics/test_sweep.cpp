@@ -16,7 +16,7 @@ namespace {
 namespace fs = std::filesystem;
 
 class Sweep : public ::testing::Test {
-protected:
+  protected:
     void SetUp() override {
         dir_ = fs::temp_directory_path() / ("sinterdem_sweep_" + std::to_string(::getpid()) + "_" +
                                             ::testing::UnitTest::GetInstance()->current_test_info()->name());
@@ -49,7 +49,8 @@ TEST_F(Sweep, OneRunPerValueThenTableAndPlots) {
         EXPECT_TRUE(fs::exists(run / "snapshots" / "settle" / "particles.csv")) << run;
     }
     // Each run is `run --set KEY=VALUE`, recorded in its resolved case.
-    EXPECT_NE(cmd::read_text(a / "case.toml").find("# --set simulation.gravity=[0, 0, -10]"), std::string::npos);
+    EXPECT_NE(cmd::read_text(a / "case.toml").find("# --set simulation.gravity=[0, 0, -10]"),
+              std::string::npos);
     EXPECT_NE(cmd::read_text(b / "case.toml").find("gravity = [ 0.0, 0.0, -100.0 ]"), std::string::npos);
 
     const auto rows = cmd::read_csv(out / "sweep.csv");
@@ -60,8 +61,8 @@ TEST_F(Sweep, OneRunPerValueThenTableAndPlots) {
     for (const auto& row : rows) {
         EXPECT_EQ(row.at("status"), "ok");
         EXPECT_EQ(row.at("snapshot"), "settle");
-        for (const char* col : {"relative_density", "sxx", "syy", "szz", "m_hydrostatic_mean", "m_hydrostatic_std",
-                                "m_hydrostatic_min", "m_hydrostatic_max"})
+        for (const char* col : {"relative_density", "sxx", "syy", "szz", "m_hydrostatic_mean",
+                                "m_hydrostatic_std", "m_hydrostatic_min", "m_hydrostatic_max"})
             EXPECT_FALSE(row.at(col).empty()) << col;
     }
     // Every statistic summary.json gives a phase (but its count) is a column, with the summary's
@@ -120,12 +121,16 @@ TEST_F(Sweep, BadValuesStopBeforeAnyRun) {
     EXPECT_EQ(r.code, 2);
     EXPECT_NE(r.output.find("--vary stage.settle.duration=-1"), std::string::npos) << r.output;
     EXPECT_FALSE(fs::exists(out));
-    r = cmd::sinterdem("sweep " + case_path() + " --out " + out.string() + " --vary stage.nothing.duration=1 --quiet");
+    r = cmd::sinterdem("sweep " + case_path() + " --out " + out.string() +
+                       " --vary stage.nothing.duration=1 --quiet");
     EXPECT_EQ(r.code, 2);
     EXPECT_NE(r.output.find("'settle'"), std::string::npos) << r.output;
-    EXPECT_EQ(cmd::sinterdem("sweep " + case_path() + " --out " + out.string() + " --vary stage.settle.duration").code,
-              2);
-    EXPECT_EQ(cmd::sinterdem("sweep " + case_path() + " --out " + out.string() + " --vary 'stage.settle.duration=1,1'")
+    EXPECT_EQ(
+        cmd::sinterdem("sweep " + case_path() + " --out " + out.string() + " --vary stage.settle.duration")
+            .code,
+        2);
+    EXPECT_EQ(cmd::sinterdem("sweep " + case_path() + " --out " + out.string() +
+                             " --vary 'stage.settle.duration=1,1'")
                   .code,
               2);
 }

@@ -28,7 +28,9 @@ sdem::Case lone_particle_in_die(double r_die) {
     return c;
 }
 
-const sdem::Wall& die(const sdem::Simulation& sim) { return sim.walls().at(0); }
+const sdem::Wall& die(const sdem::Simulation& sim) {
+    return sim.walls().at(0);
+}
 
 TEST(MovingDie, RadialVelocityMovesTheRadiusAtConstantTemperature) {
     rig::ThreadScope one(1);
@@ -156,7 +158,6 @@ TEST(Diagnostics, AffineFlowHasNoFluctuatingKineticEnergy) {
     EXPECT_GT(e, 0.8);
 }
 
-
 // One sphere between a fixed floor and a pressure-controlled punch, stepped far below its critical
 // step, so that the contact dampers answer the punch's motion within a step tens of times more
 // than the springs (C / (K dt) > 20, as in a quasi-static run with scaled masses). The servo must
@@ -204,7 +205,8 @@ TEST(PressureServo, HoldsTheForceOnAHeavilyDampedContactAndFollowsAContraction) 
         lost += w.contacts == 0;
     };
     rig::run_for(sim, 15000 * dt, dt, record);  // rest of the hold
-    std::printf("    rho %.1f; hold: force / target in [%.6f, %.6f], contact lost %d times\n", rho, lo, hi, lost);
+    std::printf("    rho %.1f; hold: force / target in [%.6f, %.6f], contact lost %d times\n", rho, lo, hi,
+                lost);
     EXPECT_EQ(lost, 0);
     EXPECT_GT(lo, 0.999);
     EXPECT_LT(hi, 1.001);
@@ -213,8 +215,8 @@ TEST(PressureServo, HoldsTheForceOnAHeavilyDampedContactAndFollowsAContraction) 
     rig::run_for(sim, 5000 * dt, dt);  // the integral takes up the contraction rate
     lo = 1e9, hi = -1e9, lost = 0;
     rig::run_for(sim, 25000 * dt, dt, record);
-    std::printf("    cooling: force / target in [%.6f, %.6f], contact lost %d times, punch speed %.3g m/s\n", lo, hi,
-                lost, -w.velocity.z);
+    std::printf("    cooling: force / target in [%.6f, %.6f], contact lost %d times, punch speed %.3g m/s\n",
+                lo, hi, lost, -w.velocity.z);
     EXPECT_EQ(lost, 0);
     EXPECT_GT(lo, 0.99);
     EXPECT_LT(hi, 1.01);

@@ -12,11 +12,13 @@
 
 namespace sdem::simd {
 // The set's name in test listings (GetParam() = avx2), not its bytes.
-inline void PrintTo(Isa isa, std::ostream* os) { *os << isa_name(isa); }
+inline void PrintTo(Isa isa, std::ostream* os) {
+    *os << isa_name(isa);
+}
 }  // namespace sdem::simd
 
 class EveryIsa : public ::testing::TestWithParam<sdem::simd::Isa> {
-protected:
+  protected:
     void SetUp() override {
         if (GetParam() > sdem::simd::cpu_isa())
             GTEST_SKIP() << "this processor lacks " << sdem::simd::isa_name(GetParam());
@@ -24,7 +26,7 @@ protected:
     }
     void TearDown() override { isa_.reset(); }
 
-private:
+  private:
     std::optional<sdem::simd::ScopedIsa> isa_;
 };
 

@@ -21,7 +21,7 @@ extern char** environ;
 namespace proc {
 
 class Child {
-public:
+  public:
     // Starts `sinterdem ARGS...` with stdout and stderr appended to LOG.
     Child(const std::vector<std::string>& args, const std::filesystem::path& log) {
         std::vector<std::string> argv_text{SINTERDEM_BINARY};
@@ -31,7 +31,8 @@ public:
         argv.push_back(nullptr);
         posix_spawn_file_actions_t actions;
         posix_spawn_file_actions_init(&actions);
-        posix_spawn_file_actions_addopen(&actions, STDOUT_FILENO, log.c_str(), O_WRONLY | O_CREAT | O_APPEND, 0644);
+        posix_spawn_file_actions_addopen(&actions, STDOUT_FILENO, log.c_str(), O_WRONLY | O_CREAT | O_APPEND,
+                                         0644);
         posix_spawn_file_actions_adddup2(&actions, STDOUT_FILENO, STDERR_FILENO);
         const int rc = posix_spawn(&pid_, argv_text[0].c_str(), &actions, nullptr, argv.data(), environ);
         posix_spawn_file_actions_destroy(&actions);
@@ -67,7 +68,7 @@ public:
         return code_;
     }
 
-private:
+  private:
     void record(int status) {
         done_ = true;
         code_ = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);

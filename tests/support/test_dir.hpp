@@ -11,7 +11,7 @@
 namespace support {
 
 class TestDir {
-public:
+  public:
     explicit TestDir(const std::string& prefix)
         : path_(std::filesystem::temp_directory_path() /
                 (prefix + "_" + std::to_string(::getpid()) + "_" +
@@ -29,7 +29,7 @@ public:
     const std::filesystem::path& path() const { return path_; }
     std::filesystem::path operator/(const std::string& name) const { return path_ / name; }
 
-private:
+  private:
     std::filesystem::path path_;
 };
 

@@ -32,8 +32,8 @@ struct Result {
 
 Result scalar(const Bond& c, double dt) {
     const sdem::PairKinematics g =
-        sdem::pair_kinematics(c.d.x, c.d.y, c.d.z, sdem::norm2(c.d), c.ri, c.rj, c.dv.x, c.dv.y, c.dv.z, c.wi.x,
-                              c.wi.y, c.wi.z, c.wj.x, c.wj.y, c.wj.z, c.inv_mi, c.inv_mj);
+        sdem::pair_kinematics(c.d.x, c.d.y, c.d.z, sdem::norm2(c.d), c.ri, c.rj, c.dv.x, c.dv.y, c.dv.z,
+                              c.wi.x, c.wi.y, c.wi.z, c.wj.x, c.wj.y, c.wj.z, c.inv_mi, c.inv_mj);
     const Vec3 nrm{g.nx, g.ny, g.nz};
     Result r;
     r.h = c.h;
@@ -48,8 +48,12 @@ Result scalar(const Bond& c, double dt) {
     return r;
 }
 
-bool same(double a, double b) { return std::bit_cast<std::uint64_t>(a) == std::bit_cast<std::uint64_t>(b); }
-bool same(const Vec3& a, const Vec3& b) { return same(a.x, b.x) && same(a.y, b.y) && same(a.z, b.z); }
+bool same(double a, double b) {
+    return std::bit_cast<std::uint64_t>(a) == std::bit_cast<std::uint64_t>(b);
+}
+bool same(const Vec3& a, const Vec3& b) {
+    return same(a.x, b.x) && same(a.y, b.y) && same(a.z, b.z);
+}
 
 std::vector<Bond> random_bonds(std::size_t count) {
     std::mt19937_64 rng(20261225);

@@ -40,7 +40,8 @@ max = [1e-3, 1e-3, 1e-3]
 periodic = [false, false, false]
 
 )toml" + casetext::niAl("thermal_expansion = 11.5e-6     # 1/K\nreference_temperature = 293.0   # K\n") +
-                          casetext::rigid_steel("7850") + casetext::interaction("NiAl", "NiAl") + R"toml([interaction.sintering]
+                          casetext::rigid_steel("7850") + casetext::interaction("NiAl", "NiAl") +
+                          R"toml([interaction.sintering]
 onset_temperature = 1273.0
 atomic_volume = 1.20e-29
 diffusion_prefactor = 2.55e-5
@@ -109,7 +110,8 @@ std::string replace(std::string text, const std::string& from, const std::string
 int line_of(const std::string& text, const std::string& needle) {
     auto pos = text.find(needle);
     if (pos == std::string::npos) throw std::logic_error("test fixture lacks: " + needle);
-    return 1 + static_cast<int>(std::count(text.begin(), text.begin() + static_cast<std::ptrdiff_t>(pos), '\n'));
+    return 1 +
+           static_cast<int>(std::count(text.begin(), text.begin() + static_cast<std::ptrdiff_t>(pos), '\n'));
 }
 
 void write_file(const fs::path& p, const std::string& text) {
@@ -118,7 +120,7 @@ void write_file(const fs::path& p, const std::string& text) {
 }
 
 class CaseReader : public ::testing::Test {
-protected:
+  protected:
     void SetUp() override { write_file(dir_ / "particles.csv", kParticles); }
 
     std::string case_path() const { return (dir_ / "case.toml").string(); }
@@ -133,8 +135,9 @@ protected:
             ADD_FAILURE() << "no InputError for key " << key;
         } catch (const InputError& e) {
             const std::string msg = e.what();
-            const std::string where =
-                marker.empty() ? case_path() + ": " : fmt::format("{}:{}: ", case_path(), line_of(text, marker));
+            const std::string where = marker.empty()
+                                          ? case_path() + ": "
+                                          : fmt::format("{}:{}: ", case_path(), line_of(text, marker));
             EXPECT_EQ(msg.rfind(where, 0), 0u) << msg << "\nexpected to start with: " << where;
             if (!key.empty()) {
                 EXPECT_NE(msg.find("key '" + key + "'"), std::string::npos) << msg;
@@ -399,8 +402,8 @@ TEST_F(CaseReader, GeneratedSpecimenParses) {
     EXPECT_EQ(g.phases[1].size.kind, SizeDistributionConfig::Kind::Table);
     EXPECT_EQ(g.phases[1].size.diameter, (std::vector<double>{2e-6, 5e-6, 9e-6}));
     EXPECT_EQ(g.phases[1].size.cumulative_volume, (std::vector<double>{0.0, 0.4, 1.0}));
-    EXPECT_EQ(c.line_of("particles.generate.phase[1].size"), line_of(kGenerateBlock, "size = { distribution = \"table\"") +
-                                                                    line_of(kCase, kFileBlock) - 1);
+    EXPECT_EQ(c.line_of("particles.generate.phase[1].size"),
+              line_of(kGenerateBlock, "size = { distribution = \"table\"") + line_of(kCase, kFileBlock) - 1);
 
     // A single phase is the whole solid: volume_fraction may be left out.
     std::string one = kGenerateBlock.substr(0, kGenerateBlock.rfind("[[particles.generate.phase]]"));
@@ -412,7 +415,8 @@ TEST_F(CaseReader, GeneratedSpecimenParses) {
 TEST_F(CaseReader, ReadsFromFileAndResolvesRelativePaths) {
     fs::create_directories(dir_ / "sub" / "data");
     write_file(dir_ / "sub" / "data" / "p.csv", kParticles);
-    write_file(dir_ / "sub" / "case.toml", replace(kCase, "file = \"particles.csv\"", "file = \"data/p.csv\""));
+    write_file(dir_ / "sub" / "case.toml",
+               replace(kCase, "file = \"particles.csv\"", "file = \"data/p.csv\""));
     const Case c = read_case((dir_ / "sub" / "case.toml").string());
     EXPECT_EQ(c.directory, (dir_ / "sub").string());
     EXPECT_EQ(c.particles.file, (dir_ / "sub" / "data" / "p.csv").string());
@@ -454,26 +458,30 @@ TEST_F(CaseReader, TomlSyntaxErrorNamesLine) {
     expect_error(replace(kCase, "seed = 1", "seed = 1\nϡ = 2"), "ϡ = 2", "", "the character U+03E1");
     expect_error(replace(kCase, "seed = 1", "seed = 1\nx = \"\"\"\\\n§\"\"\""), "§", "",
                  "the character U+00A7 directly after a line-ending backslash in a multi-line string");
-    expect_error(replace(kCase, "seed = 1", "seed = 1\nx = \"a\\é\""), "x = \"a", "",
-                 "expected an escape sequence such as \\n or \\u00E9 after the backslash, got the character U+00E9");
+    expect_error(
+        replace(kCase, "seed = 1", "seed = 1\nx = \"a\\é\""), "x = \"a", "",
+        "expected an escape sequence such as \\n or \\u00E9 after the backslash, got the character U+00E9");
     // A quote opens a string only where a key or a value begins: inside a malformed value toml++
     // scans on to the next space or bracket, through anything quoted (found by fuzzing).
-    for (const char* value : {"3\"é\"", "3\"\"\"0eé }", "1.\"é\"", "1[\"é\"]", "1={\"é\"}", "\"a\"é", "\"a\" \"é\""})
+    for (const char* value :
+         {"3\"é\"", "3\"\"\"0eé }", "1.\"é\"", "1[\"é\"]", "1={\"é\"}", "\"a\"é", "\"a\" \"é\""})
         expect_error(replace(kCase, "seed = 1", std::string("seed = 1\nx = ") + value), "x = ", "",
                      "TOML syntax error: the character U+00E9 is only allowed inside strings and comments");
-    expect_error(replace(kCase, "seed = 1", "seed = 1\nx = [1, \"é\", { a = \"ö\", 'ü' = 2 }, [\n'ä'] ] # ß"), "x = [1",
-                 "simulation.x", "unknown key");  // strings in arrays and inline tables are fine
-    EXPECT_NO_THROW(parse("\xEF\xBB\xBF" + kCase));  // a byte-order mark
+    expect_error(replace(kCase, "seed = 1", "seed = 1\nx = [1, \"é\", { a = \"ö\", 'ü' = 2 }, [\n'ä'] ] # ß"),
+                 "x = [1", "simulation.x", "unknown key");  // strings in arrays and inline tables are fine
+    EXPECT_NO_THROW(parse("\xEF\xBB\xBF" + kCase));         // a byte-order mark
     // Quotes of the other kind inside strings and comments, and closing quotes that belong to the
     // content, do not confuse the scan: the error after them is still found.
-    const std::string strings = "seed = 1\n# '''\"\"\"\nx_ = '''a\\\n''''\ny_ = \"\"\"\\\n  b\"\"\"\"\"\nz_ = \"'\" # '\n";
+    const std::string strings =
+        "seed = 1\n# '''\"\"\"\nx_ = '''a\\\n''''\ny_ = \"\"\"\\\n  b\"\"\"\"\"\nz_ = \"'\" # '\n";
     expect_error(replace(kCase, "seed = 1", strings + "é = 1"), "é = 1", "", "the character U+00E9");
     const std::string dup = replace(kCase, "threads = 0", "threads = 0\nthreads = 1");
     try {
         parse(dup);
         ADD_FAILURE() << "duplicate key accepted";
     } catch (const InputError& e) {
-        EXPECT_NE(std::string(e.what()).find(fmt::format(":{}:", line_of(dup, "threads = 1"))), std::string::npos)
+        EXPECT_NE(std::string(e.what()).find(fmt::format(":{}:", line_of(dup, "threads = 1"))),
+                  std::string::npos)
             << e.what();
     }
 }
@@ -485,12 +493,12 @@ TEST_F(CaseReader, UnknownKeysAreRejectedEverywhere) {
                  "time_step, time_step_safety, mass_scaling, threads, seed, gravity, neighbor_skin");
     expect_error(replace(kCase, "poisson_ratio = 0.3\n", "poisson_ratio = 0.3\nyoung = 1\n"), "young = 1",
                  "material[1].young", "allowed keys are: name, density");
-    expect_error(replace(kCase, "dihedral_angle = 147.0", "dihedral = 147.0"), "dihedral = ",
-                 "interaction[0].sintering.dihedral", "onset_temperature");
+    expect_error(replace(kCase, "dihedral_angle = 147.0", "dihedral = 147.0"),
+                 "dihedral = ", "interaction[0].sintering.dihedral", "onset_temperature");
     expect_error(replace(kCase, "{ pressure = 30e6 }", "{ pressure = 30e6, force = 1 }"), "force = 1",
                  "stage[1].walls.punch.force", "pressure, velocity, radial_velocity");
-    expect_error(replace(kCase, "snapshots = \"stage_end\"", "snapshot = \"stage_end\""), "snapshot =",
-                 "output.snapshot", "history_every, track");
+    expect_error(replace(kCase, "snapshots = \"stage_end\"", "snapshot = \"stage_end\""),
+                 "snapshot =", "output.snapshot", "history_every, track");
     expect_error(replace(kCase, "max = [1e-3, 1e-3, 1e-3]", "max = [1e-3, 1e-3, 1e-3]\nperiodic_x = true"),
                  "periodic_x", "domain.periodic_x", "min, max, periodic");
     expect_error(replace(kCase, "file = \"particles.csv\"", "file = \"particles.csv\"\nformat = \"csv\""),
@@ -500,36 +508,41 @@ TEST_F(CaseReader, UnknownKeysAreRejectedEverywhere) {
     expect_error(replace(kCase, "friction = 0.2", "friction = 0.2\nrolling = 0.1"), "rolling",
                  "interaction[1].rolling", "materials, friction, restitution, damping_ratio, sintering");
     // Inline table of a generated phase.
-    expect_error(replace(kCase, kFileBlock, replace(kGenerateBlock, "sigma_ln = 0.35", "sigma_ln = 0.35, mode = 1")),
-                 "mode = 1", "particles.generate.phase[0].size.mode", "median_diameter, sigma_ln");
+    expect_error(
+        replace(kCase, kFileBlock, replace(kGenerateBlock, "sigma_ln = 0.35", "sigma_ln = 0.35, mode = 1")),
+        "mode = 1", "particles.generate.phase[0].size.mode", "median_diameter, sigma_ln");
 }
 
 TEST_F(CaseReader, WrongTypesAreRejected) {
     expect_error(replace(kCase, "time_step = \"auto\"", "time_step = \"fast\""), "time_step = \"fast\"",
-                 "simulation.time_step", "expected \"auto\" or a finite number > 0 (s), got the string \"fast\"");
+                 "simulation.time_step",
+                 "expected \"auto\" or a finite number > 0 (s), got the string \"fast\"");
     expect_error(replace(kCase, "threads = 0", "threads = 2.0"), "threads = 2.0", "simulation.threads",
                  "expected an integer >= 0 (0: all cores), got 2.0");
-    expect_error(replace(kCase, "seed = 1", "seed = -1"), "seed = -1", "simulation.seed", "an integer >= 0, got -1");
+    expect_error(replace(kCase, "seed = 1", "seed = -1"), "seed = -1", "simulation.seed",
+                 "an integer >= 0, got -1");
     expect_error(replace(kCase, "gravity = [0.0, 0.0, 0.0]", "gravity = [0.0, -9.81]"), "gravity",
                  "simulation.gravity", "an array of 3 finite numbers");
     expect_error(replace(kCase, "gravity = [0.0, 0.0, 0.0]", "gravity = [0.0, \"x\", 0.0]"), "gravity",
                  "simulation.gravity", "as element 1");
-    expect_error(replace(kCase, "name = \"NiAl\"", "name = 3"), "name = 3", "material[0].name", "a non-empty string");
+    expect_error(replace(kCase, "name = \"NiAl\"", "name = 3"), "name = 3", "material[0].name",
+                 "a non-empty string");
     expect_error(replace(kCase, "density = 5910.0", "density = \"heavy\""), "density = \"heavy\"",
                  "material[0].density", "a finite number > 0 (kg/m^3)");
-    expect_error(replace(kCase, kCase.substr(0, kCase.find("[domain]")), "simulation = 3\n\n"), "simulation = 3", "simulation",
-                 "a table [simulation]");
+    expect_error(replace(kCase, kCase.substr(0, kCase.find("[domain]")), "simulation = 3\n\n"),
+                 "simulation = 3", "simulation", "a table [simulation]");
     expect_error(replace(kCase, "track = [0, 1]", "track = [0, 1.5]"), "track = ", "output.track",
                  "an array of integer particle ids");
     expect_error(replace(kCase, "track_every = 1", "track_every = 1.0"), "track_every", "output.track_every",
                  "an integer >= 1");
-    expect_error(replace(kCase, "driving_force = true", "driving_force = 1"), "driving_force", 
+    expect_error(replace(kCase, "driving_force = true", "driving_force = 1"), "driving_force",
                  "interaction[0].sintering.driving_force", "true or false");
     // driving_force_radius (added key): "harmonic" (2R*, the default), "effective" (R*) or "min".
     using Radius = sdem::SinteringConfig::DrivingForceRadius;
-    expect_error(replace(kCase, "driving_force = true", "driving_force = true\ndriving_force_radius = \"rmin\""),
-                 "driving_force_radius", "interaction[0].sintering.driving_force_radius",
-                 "\"harmonic\" or \"effective\" or \"min\"");
+    expect_error(
+        replace(kCase, "driving_force = true", "driving_force = true\ndriving_force_radius = \"rmin\""),
+        "driving_force_radius", "interaction[0].sintering.driving_force_radius",
+        "\"harmonic\" or \"effective\" or \"min\"");
     EXPECT_EQ(parse(kCase).interactions[0].sintering->driving_force_radius, Radius::Harmonic);
     // activation_range (added key): the width of the activation above the onset, >= 0 K, default 50.
     expect_error(replace(kCase, "driving_force = true", "driving_force = true\nactivation_range = -1.0"),
@@ -540,15 +553,18 @@ TEST_F(CaseReader, WrongTypesAreRejected) {
                   .sintering->activation_range,
               0.0);
     // tangential_viscosity_ratio (added key): eta_t of the neck's viscous shear law, >= 0.
-    expect_error(replace(kCase, "driving_force = true", "driving_force = true\ntangential_viscosity_ratio = -1.0"),
-                 "tangential_viscosity_ratio", "interaction[0].sintering.tangential_viscosity_ratio", ">= 0");
+    expect_error(
+        replace(kCase, "driving_force = true", "driving_force = true\ntangential_viscosity_ratio = -1.0"),
+        "tangential_viscosity_ratio", "interaction[0].sintering.tangential_viscosity_ratio", ">= 0");
     EXPECT_EQ(parse(kCase).interactions[0].sintering->tangential_viscosity_ratio, 0.01);
-    EXPECT_EQ(parse(replace(kCase, "driving_force = true", "driving_force = true\ntangential_viscosity_ratio = 1.5"))
+    EXPECT_EQ(parse(replace(kCase, "driving_force = true",
+                            "driving_force = true\ntangential_viscosity_ratio = 1.5"))
                   .interactions[0]
                   .sintering->tangential_viscosity_ratio,
               1.5);
-    for (const auto& [text, value] : {std::pair{"min", Radius::Min}, std::pair{"effective", Radius::Effective},
-                                      std::pair{"harmonic", Radius::Harmonic}})
+    for (const auto& [text, value] :
+         {std::pair{"min", Radius::Min}, std::pair{"effective", Radius::Effective},
+          std::pair{"harmonic", Radius::Harmonic}})
         EXPECT_EQ(parse(replace(kCase, "driving_force = true",
                                 fmt::format("driving_force = true\ndriving_force_radius = \"{}\"", text)))
                       .interactions[0]
@@ -565,33 +581,35 @@ TEST_F(CaseReader, SimulationRanges) {
                  "simulation.time_step_safety", "a number in (0, 1], got 1.5");
     expect_error(replace(kCase, "time_step_safety = 0.2", "time_step_safety = 0"), "time_step_safety",
                  "simulation.time_step_safety", "(0, 1]");
-    expect_error(replace(kCase, "time_step = \"auto\"", "time_step = -1e-9"), "time_step =", "simulation.time_step",
-                 "> 0 (s)");
+    expect_error(replace(kCase, "time_step = \"auto\"", "time_step = -1e-9"),
+                 "time_step =", "simulation.time_step", "> 0 (s)");
     expect_error(replace(kCase, "mass_scaling = 1.0", "mass_scaling = 0.5"), "mass_scaling",
                  "simulation.mass_scaling", "\"auto\" or a finite number >= 1, got 0.5");
     expect_error(replace(kCase, "mass_scaling = 1.0", "mass_scaling = \"none\""), "mass_scaling",
                  "simulation.mass_scaling", "\"auto\" or a finite number >= 1");
     expect_error(replace(kCase, "threads = 0", "threads = -2"), "threads", "simulation.threads", ">= 0");
-    expect_error(replace(kCase, "mass_scaling = 1.0", "mass_scaling = 1.0\nneighbor_skin = 0.0"), "neighbor_skin",
-                 "simulation.neighbor_skin", "a finite number > 0 (m)");
+    expect_error(replace(kCase, "mass_scaling = 1.0", "mass_scaling = 1.0\nneighbor_skin = 0.0"),
+                 "neighbor_skin", "simulation.neighbor_skin", "a finite number > 0 (m)");
     expect_error(replace(kCase, "gravity = [0.0, 0.0, 0.0]", "gravity = [0.0, 0.0, nan]"), "gravity",
                  "simulation.gravity", "finite");
 }
 
 TEST_F(CaseReader, DomainRanges) {
-    expect_error(replace(kCase, "max = [1e-3, 1e-3, 1e-3]", "max = [1e-3, 0.0, 1e-3]"), "max = ", "domain.max",
-                 "greater than in domain.min, got max[1] = 0 <= min[1] = 0");
-    expect_error(replace(kCase, "periodic = [false, false, false]", "periodic = [false, 0, false]"), "periodic",
-                 "domain.periodic", "3 booleans");
+    expect_error(replace(kCase, "max = [1e-3, 1e-3, 1e-3]", "max = [1e-3, 0.0, 1e-3]"),
+                 "max = ", "domain.max", "greater than in domain.min, got max[1] = 0 <= min[1] = 0");
+    expect_error(replace(kCase, "periodic = [false, false, false]", "periodic = [false, 0, false]"),
+                 "periodic", "domain.periodic", "3 booleans");
     expect_error(replace(kCase, "min = [0.0, 0.0, 0.0]\n", ""), "[domain]", "domain.min", "missing");
-    const Case c = parse(replace(kCase, "periodic = [false, false, false]", "periodic = [true, false, true]"));
+    const Case c =
+        parse(replace(kCase, "periodic = [false, false, false]", "periodic = [true, false, true]"));
     EXPECT_EQ(c.domain.periodic, (std::array<bool, 3>{true, false, true}));
 }
 
 TEST_F(CaseReader, MaterialRules) {
     std::string none = kCase;
-    none = replace(none, none.substr(none.find("[[material]]"), none.find("[[interaction]]") - none.find("[[material]]")),
-                   "");
+    none = replace(
+        none,
+        none.substr(none.find("[[material]]"), none.find("[[interaction]]") - none.find("[[material]]")), "");
     expect_error(none, "", "material", "at least one [[material]]");
     expect_error(replace(kCase, "name = \"steel\"", "name = \"NiAl\""), "name = \"NiAl\"\ndensity = 7850",
                  "material[1].name", "used twice");
@@ -607,12 +625,12 @@ TEST_F(CaseReader, MaterialRules) {
                  "material[0].poisson_ratio", "a number in (-1, 0.5), got 0.5");
     expect_error(replace(kCase, "poisson_ratio = 0.34", "poisson_ratio = -1"), "poisson_ratio = -1",
                  "material[0].poisson_ratio", "(-1, 0.5)");
-    expect_error(replace(kCase, "thermal_expansion = 11.5e-6", "thermal_expansion = inf"), "thermal_expansion = inf",
-                 "material[0].thermal_expansion", "a finite number (1/K)");
+    expect_error(replace(kCase, "thermal_expansion = 11.5e-6", "thermal_expansion = inf"),
+                 "thermal_expansion = inf", "material[0].thermal_expansion", "a finite number (1/K)");
     expect_error(replace(kCase, "reference_temperature = 293.0", "reference_temperature = 0"),
                  "reference_temperature = 0", "material[0].reference_temperature", "a finite number > 0 (K)");
-    expect_error(replace(kCase, "density = 7850\n", ""), "[[material]]\nname = \"steel\"", "material[1].density",
-                 "required key is missing");
+    expect_error(replace(kCase, "density = 7850\n", ""), "[[material]]\nname = \"steel\"",
+                 "material[1].density", "required key is missing");
     // Particles need a finite modulus; inf is for rigid walls.
     expect_error(replace(kCase, "young_modulus = 183e9", "young_modulus = inf"), "young_modulus = inf",
                  "material[0].young_modulus", "used by particles, so expected a finite young_modulus");
@@ -622,18 +640,20 @@ TEST_F(CaseReader, InteractionRules) {
     expect_error(replace(kCase, "materials = [\"steel\", \"NiAl\"]", "materials = [\"steel\", \"Cu\"]"),
                  "materials = [\"steel\", \"Cu\"]", "interaction[1].materials",
                  "unknown material 'Cu'; the [[material]] names are 'NiAl', 'steel'");
-    expect_error(replace(kCase, "materials = [\"steel\", \"NiAl\"]", "materials = [\"steel\"]"), "materials = [\"steel\"]",
-                 "interaction[1].materials", "an array of 2 material names");
+    expect_error(replace(kCase, "materials = [\"steel\", \"NiAl\"]", "materials = [\"steel\"]"),
+                 "materials = [\"steel\"]", "interaction[1].materials", "an array of 2 material names");
     expect_error(replace(kCase, "materials = [\"steel\", \"NiAl\"]", "materials = [\"NiAl\", \"NiAl\"]"),
                  "materials = [\"NiAl\", \"NiAl\"]\nfriction = 0.2", "interaction[1].materials",
                  "already has an [[interaction]] (interaction[0])");
     // Unordered: ["NiAl", "steel"] repeats ["steel", "NiAl"].
-    expect_error(replace(kCase, "[particles]", "[[interaction]]\nmaterials = [\"NiAl\", \"steel\"]\nfriction = 0.1\n"
-                                               "restitution = 0.4\n\n[particles]"),
+    expect_error(replace(kCase, "[particles]",
+                         "[[interaction]]\nmaterials = [\"NiAl\", \"steel\"]\nfriction = 0.1\n"
+                         "restitution = 0.4\n\n[particles]"),
                  "materials = [\"NiAl\", \"steel\"]", "interaction[2].materials",
                  "the pair 'NiAl' and 'steel' already has an [[interaction]] (interaction[1])");
-    expect_error(replace(kCase, "damping_ratio = 0.3", "damping_ratio = 0.3\nrestitution = 0.9"), "damping_ratio",
-                 "interaction[1].damping_ratio", "exactly one of restitution and damping_ratio, got both");
+    expect_error(replace(kCase, "damping_ratio = 0.3", "damping_ratio = 0.3\nrestitution = 0.9"),
+                 "damping_ratio", "interaction[1].damping_ratio",
+                 "exactly one of restitution and damping_ratio, got both");
     expect_error(replace(kCase, "damping_ratio = 0.3\n", ""), "[[interaction]]\nmaterials = [\"steel\"",
                  "interaction[1].restitution", "got neither");
     expect_error(replace(kCase, "restitution = 0.5", "restitution = 1.2"), "restitution = 1.2",
@@ -642,19 +662,20 @@ TEST_F(CaseReader, InteractionRules) {
                  "interaction[0].restitution", "(0, 1]");
     expect_error(replace(kCase, "damping_ratio = 0.3", "damping_ratio = -0.1"), "damping_ratio",
                  "interaction[1].damping_ratio", "a finite number >= 0");
-    expect_error(replace(kCase, "friction = 0.3", "friction = -0.3"), "friction = -0.3", "interaction[0].friction",
-                 "a finite number >= 0, got -0.3");
+    expect_error(replace(kCase, "friction = 0.3", "friction = -0.3"), "friction = -0.3",
+                 "interaction[0].friction", "a finite number >= 0, got -0.3");
     expect_error(replace(kCase, "friction = 0.2\n", ""), "[[interaction]]\nmaterials = [\"steel\"",
                  "interaction[1].friction", "required key is missing");
 }
 
 TEST_F(CaseReader, SinteringRules) {
     expect_error(replace(kCase, "atomic_volume = 1.20e-29\n", ""), "[interaction.sintering]",
-                 "interaction[0].sintering.atomic_volume", "required key is missing; expected a finite number > 0 (m^3)");
+                 "interaction[0].sintering.atomic_volume",
+                 "required key is missing; expected a finite number > 0 (m^3)");
     expect_error(replace(kCase, "dihedral_angle = 147.0", "dihedral_angle = 190"), "dihedral_angle",
                  "interaction[0].sintering.dihedral_angle", "a number in (0, 180] (degrees), got 190");
-    expect_error(replace(kCase, "activation_enthalpy = 185e3", "activation_enthalpy = -1"), "activation_enthalpy",
-                 "interaction[0].sintering.activation_enthalpy", ">= 0 (J/mol)");
+    expect_error(replace(kCase, "activation_enthalpy = 185e3", "activation_enthalpy = -1"),
+                 "activation_enthalpy", "interaction[0].sintering.activation_enthalpy", ">= 0 (J/mol)");
     expect_error(replace(kCase, "onset_temperature = 1273.0", "onset_temperature = 0"), "onset_temperature",
                  "interaction[0].sintering.onset_temperature", "> 0 (K)");
     expect_error(replace(kCase, "surface_energy = 1.57\n", ""), "[interaction.sintering]",
@@ -669,10 +690,12 @@ TEST_F(CaseReader, SinteringRules) {
 
 TEST_F(CaseReader, EveryTouchingPairNeedsAnInteraction) {
     // Particle material x wall material.
-    std::string text = replace(kCase, "materials = [\"steel\", \"NiAl\"]\nfriction = 0.2\ndamping_ratio = 0.3\n",
-                               "materials = [\"steel\", \"steel\"]\nfriction = 0.2\ndamping_ratio = 0.3\n");
+    std::string text =
+        replace(kCase, "materials = [\"steel\", \"NiAl\"]\nfriction = 0.2\ndamping_ratio = 0.3\n",
+                "materials = [\"steel\", \"steel\"]\nfriction = 0.2\ndamping_ratio = 0.3\n");
     expect_error(text, "material = \"steel\"", "wall[0].material",
-                 "materials 'NiAl' and 'steel' can touch (particles of 'NiAl' and wall 'floor') but no [[interaction]] "
+                 "materials 'NiAl' and 'steel' can touch (particles of 'NiAl' and wall 'floor') but no "
+                 "[[interaction]] "
                  "covers them; add an [[interaction]] with materials = [\"NiAl\", \"steel\"]");
     // Particle material x particle material, with the pair missing among two particle materials.
     text = replace(kCase, "[[interaction]]",
@@ -682,8 +705,9 @@ TEST_F(CaseReader, EveryTouchingPairNeedsAnInteraction) {
     expect_error(text, "file = \"particles.csv\"", "particles.file",
                  "add an [[interaction]] with materials = [\"NiAl\", \"Al2O3\"]");
     // Generated phases count as particle materials.
-    std::string gen = replace(replace(text, kFileBlock, kGenerateBlock), "material = \"NiAl\"\nvolume_fraction = 0.25",
-                              "material = \"Al2O3\"\nvolume_fraction = 0.25");
+    std::string gen =
+        replace(replace(text, kFileBlock, kGenerateBlock), "material = \"NiAl\"\nvolume_fraction = 0.25",
+                "material = \"Al2O3\"\nvolume_fraction = 0.25");
     expect_error(gen, "[particles.generate]", "particles.generate",
                  "add an [[interaction]] with materials = [\"NiAl\", \"Al2O3\"]");
     // An unused material needs no interaction.
@@ -698,7 +722,8 @@ TEST_F(CaseReader, ParticlesRules) {
                  "exactly one of file = \"...\" and [particles.generate], got neither");
     expect_error(replace(kCase, kFileBlock, kFileBlock + kGenerateBlock), "[particles.generate]",
                  "particles.generate", "got both");
-    expect_error(replace(kCase, "file = \"particles.csv\"", "file = \"missing.csv\""), "file = ", "particles.file",
+    expect_error(replace(kCase, "file = \"particles.csv\"", "file = \"missing.csv\""),
+                 "file = ", "particles.file",
                  "cannot read the particle file '" + (dir_ / "missing.csv").string() + "'");
     expect_error(replace(kCase, "file = \"particles.csv\"", "file = 3"), "file = 3", "particles.file",
                  "a non-empty path");
@@ -727,26 +752,32 @@ TEST_F(CaseReader, ParticlesMustFitTheWallsAndEachOther) {
     };
     // A punch normal pointing out of the die: every particle is behind it; the first is named.
     std::string e = particle_error(replace(kCase, "normal = [0.0, 0.0, -1.0]", "normal = [0.0, 0.0, 1.0]"));
-    EXPECT_EQ(e.rfind(file + ":3: particle 0 at [0, 0, 1e-05] lies outside the plane wall 'punch' (" + case_path() +
-                          ":" + std::to_string(line_of(kCase, "name = \"punch\"") - 1) + ")",
+    EXPECT_EQ(e.rfind(file + ":3: particle 0 at [0, 0, 1e-05] lies outside the plane wall 'punch' (" +
+                          case_path() + ":" + std::to_string(line_of(kCase, "name = \"punch\"") - 1) + ")",
                       0),
               0u)
         << e;
     // A die narrower than the packing.
     e = particle_error(replace(kCase, "radius = 1e-4", "radius = 3e-5"));
-    EXPECT_EQ(e.rfind(file + ":6: particle 2 at [4e-05, 0, 1e-05] lies outside the cylinder wall 'die'", 0), 0u) << e;
+    EXPECT_EQ(e.rfind(file + ":6: particle 2 at [4e-05, 0, 1e-05] lies outside the cylinder wall 'die'", 0),
+              0u)
+        << e;
     // Radii written as diameters.
-    write_file(dir_ / "particles.csv", "id,material,x,y,z,radius\n0,NiAl,0,0,3e-5,2e-5\n1,NiAl,2e-5,0,3e-5,2e-5\n");
+    write_file(dir_ / "particles.csv",
+               "id,material,x,y,z,radius\n0,NiAl,0,0,3e-5,2e-5\n1,NiAl,2e-5,0,3e-5,2e-5\n");
     e = particle_error(kCase);
-    EXPECT_EQ(e.rfind(file + ":3: particle 1 overlaps particle 0 (line 2) by 2e-05 m, 1 of the smaller radius", 0), 0u)
+    EXPECT_EQ(
+        e.rfind(file + ":3: particle 1 overlaps particle 0 (line 2) by 2e-05 m, 1 of the smaller radius", 0),
+        0u)
         << e;
 }
 
 TEST_F(CaseReader, ParticleMassesMustBeRepresentable) {
     const std::string file = (dir_ / "particles.csv").string();
     for (const char* radius : {"1e-100", "1e100"}) {
-        write_file(dir_ / "particles.csv", std::string("id,material,x,y,z,radius\n0,NiAl,0,0,1e-5,1e-5\n1,NiAl,0,0,5e-5,") +
-                                               radius + "\n");
+        write_file(
+            dir_ / "particles.csv",
+            std::string("id,material,x,y,z,radius\n0,NiAl,0,0,1e-5,1e-5\n1,NiAl,0,0,5e-5,") + radius + "\n");
         try {
             parse(kCase);
             ADD_FAILURE() << "radius " << radius << " accepted";
@@ -761,17 +792,20 @@ TEST_F(CaseReader, ParticleMassesMustBeRepresentable) {
 
 TEST_F(CaseReader, RadiiMustStayPositiveAtEveryStageTemperature) {
     // 1 - 1e-3 (1373 - 293) < 0 at the heating stage.
-    expect_error(replace(kCase, "thermal_expansion = 11.5e-6", "thermal_expansion = -1e-3"), "temperature = 1373.0",
-                 "stage[1].temperature",
-                 "at 1373 K the radii of material 'NiAl' would be scaled by 1 + alpha (T - T_ref) = 1 + -0.001 x "
-                 "(1373 - 293) = -0.08");
+    expect_error(
+        replace(kCase, "thermal_expansion = 11.5e-6", "thermal_expansion = -1e-3"), "temperature = 1373.0",
+        "stage[1].temperature",
+        "at 1373 K the radii of material 'NiAl' would be scaled by 1 + alpha (T - T_ref) = 1 + -0.001 x "
+        "(1373 - 293) = -0.08");
     std::string die = replace(kCase, "radius = 1e-4", "radius = 1e-4\nthermal_expansion = -1e-3");
-    expect_error(die, "temperature = 1373.0", "stage[1].temperature", "the radius of the cylinder wall 'die'");
+    expect_error(die, "temperature = 1373.0", "stage[1].temperature",
+                 "the radius of the cylinder wall 'die'");
     // A stage without a temperature key (293 K) is named by its table: 1 + 1e-2 (293 - 500) < 0.
     std::string cold = replace(kCase, "thermal_expansion = 11.5e-6", "thermal_expansion = 1e-2");
     cold = replace(cold, "reference_temperature = 293.0", "reference_temperature = 500.0");
     cold = replace(cold, "temperature = [293.0, 293.0]\n", "");
-    expect_error(cold, "[[stage]]\nname = \"loading\"", "stage[0].temperature", "at 293 K the radii of material 'NiAl'");
+    expect_error(cold, "[[stage]]\nname = \"loading\"", "stage[0].temperature",
+                 "at 293 K the radii of material 'NiAl'");
 }
 
 TEST_F(CaseReader, ExtremeDirectionsAndBoxes) {
@@ -781,30 +815,33 @@ TEST_F(CaseReader, ExtremeDirectionsAndBoxes) {
     c = parse(replace(kCase, "normal = [0.0, 0.0, 1.0]", "normal = [1e308, 0.0, 1e308]"));
     EXPECT_DOUBLE_EQ(c.walls[0].normal.x, std::sqrt(0.5));
     EXPECT_DOUBLE_EQ(c.walls[0].normal.z, std::sqrt(0.5));
-    expect_error(replace(kCase, "normal = [0.0, 0.0, 1.0]", "normal = [0.0, -0.0, 0.0]"), "normal = [0.0, -0.0",
-                 "wall[0].normal", "got a zero vector");
-    expect_error(replace(replace(kCase, "min = [0.0, 0.0, 0.0]", "min = [-1e308, 0.0, 0.0]"), "max = [1e-3, 1e-3, 1e-3]",
-                         "max = [1e308, 1e-3, 1e-3]"),
+    expect_error(replace(kCase, "normal = [0.0, 0.0, 1.0]", "normal = [0.0, -0.0, 0.0]"),
+                 "normal = [0.0, -0.0", "wall[0].normal", "got a zero vector");
+    expect_error(replace(replace(kCase, "min = [0.0, 0.0, 0.0]", "min = [-1e308, 0.0, 0.0]"),
+                         "max = [1e-3, 1e-3, 1e-3]", "max = [1e308, 1e-3, 1e-3]"),
                  "max = [1e308", "domain.max", "expected a box of finite size");
 }
 
 TEST_F(CaseReader, GenerateRules) {
     const std::string base = replace(kCase, kFileBlock, kGenerateBlock);
-    expect_error(replace(base, "container = \"die\"", "container = \"jar\""), "container", "particles.generate.container",
-                 "expected \"die\" or \"box\", got the string \"jar\"");
+    expect_error(replace(base, "container = \"die\"", "container = \"jar\""), "container",
+                 "particles.generate.container", "expected \"die\" or \"box\", got the string \"jar\"");
     expect_error(replace(base, "count = 500", "count = 0"), "count = 0", "particles.generate.count",
                  "an integer >= 1, got 0");
     expect_error(replace(base, "count = 500", "count = 5e2"), "count = 5e2", "particles.generate.count",
                  "an integer >= 1");
     expect_error(replace(base, "relative_density = 0.6", "relative_density = 0.8"), "relative_density",
                  "particles.generate.relative_density", "a number in (0, 0.74], got 0.8");
-    expect_error(replace(base, "volume_fraction = 0.25", "volume_fraction = 0.2"), "[[particles.generate.phase]]",
-                 "particles.generate.phase", "sum to 0.95, expected 1 (within 1e-6)");
+    expect_error(replace(base, "volume_fraction = 0.25", "volume_fraction = 0.2"),
+                 "[[particles.generate.phase]]", "particles.generate.phase",
+                 "sum to 0.95, expected 1 (within 1e-6)");
     expect_error(replace(base, "volume_fraction = 0.25", "volume_fraction = 1.25"), "volume_fraction = 1.25",
                  "particles.generate.phase[1].volume_fraction", "(0, 1]");
-    expect_error(replace(base, "volume_fraction = 0.25\n", ""), "[[particles.generate.phase]]\nmaterial = \"NiAl\"\nsize",
+    expect_error(replace(base, "volume_fraction = 0.25\n", ""),
+                 "[[particles.generate.phase]]\nmaterial = \"NiAl\"\nsize",
                  "particles.generate.phase[1].volume_fraction", "required when there are several phases");
-    expect_error(replace(base, "material = \"NiAl\"\nvolume_fraction = 0.75", "material = \"W\"\nvolume_fraction = 0.75"),
+    expect_error(replace(base, "material = \"NiAl\"\nvolume_fraction = 0.75",
+                         "material = \"W\"\nvolume_fraction = 0.75"),
                  "material = \"W\"", "particles.generate.phase[0].material", "unknown material 'W'");
     expect_error(replace(base, "distribution = \"lognormal\"", "distribution = \"normal\""), "\"normal\"",
                  "particles.generate.phase[0].size.distribution", "\"lognormal\" or \"table\"");
@@ -818,53 +855,64 @@ TEST_F(CaseReader, GenerateRules) {
                  "particles.generate.phase[0].size.max_diameter", "required key is missing");
     expect_error(replace(base, "sigma_ln = 0.35", "sigma_ln = 0.35, diameter = [1e-6]"), "sigma_ln = 0.35",
                  "particles.generate.phase[0].size.diameter", "belongs to a table size distribution");
-    expect_error(replace(base, "diameter = [2e-6, 5e-6, 9e-6]", "diameter = [2e-6, 5e-6, 5e-6]"), "diameter = [2e-6",
-                 "particles.generate.phase[1].size.diameter", "increasing diameters");
-    expect_error(replace(base, "diameter = [2e-6, 5e-6, 9e-6]", "diameter = [0, 5e-6, 9e-6]"), "diameter = [0",
-                 "particles.generate.phase[1].size.diameter", "> 0 (m)");
+    expect_error(replace(base, "diameter = [2e-6, 5e-6, 9e-6]", "diameter = [2e-6, 5e-6, 5e-6]"),
+                 "diameter = [2e-6", "particles.generate.phase[1].size.diameter", "increasing diameters");
+    expect_error(replace(base, "diameter = [2e-6, 5e-6, 9e-6]", "diameter = [0, 5e-6, 9e-6]"),
+                 "diameter = [0", "particles.generate.phase[1].size.diameter", "> 0 (m)");
     expect_error(replace(base, "cumulative_volume = [0.0, 0.4, 1.0]", "cumulative_volume = [0.0, 0.4, 0.99]"),
-                 "cumulative_volume", "particles.generate.phase[1].size.cumulative_volume", "exactly 1, got 0.99");
-    expect_error(replace(base, "cumulative_volume = [0.0, 0.4, 1.0]", "cumulative_volume = [0.0, 0.5, 0.4, 1.0]"),
-                 "cumulative_volume", "particles.generate.phase[1].size.cumulative_volume", "one value per diameter (3)");
+                 "cumulative_volume", "particles.generate.phase[1].size.cumulative_volume",
+                 "exactly 1, got 0.99");
+    expect_error(
+        replace(base, "cumulative_volume = [0.0, 0.4, 1.0]", "cumulative_volume = [0.0, 0.5, 0.4, 1.0]"),
+        "cumulative_volume", "particles.generate.phase[1].size.cumulative_volume",
+        "one value per diameter (3)");
     expect_error(replace(base, "cumulative_volume = [0.0, 0.4, 1.0]", "cumulative_volume = [0.5, 0.4, 1.0]"),
                  "cumulative_volume", "particles.generate.phase[1].size.cumulative_volume", "non-decreasing");
     expect_error(replace(base, "cumulative_volume = [0.0, 0.4, 1.0]", "cumulative_volume = [-0.1, 0.4, 1.0]"),
-                 "cumulative_volume", "particles.generate.phase[1].size.cumulative_volume", "first value >= 0");
+                 "cumulative_volume", "particles.generate.phase[1].size.cumulative_volume",
+                 "first value >= 0");
     expect_error(replace(replace(base, "diameter = [2e-6, 5e-6, 9e-6]", "diameter = [2e-6]"),
                          "cumulative_volume = [0.0, 0.4, 1.0]", "cumulative_volume = [1.0]"),
                  "diameter = [2e-6]", "particles.generate.phase[1].size.diameter", "at least 2 diameters");
 
     // "die" needs a cylinder wall; "box" needs a [domain].
-    std::string no_die = replace(base, "name = \"die\"\ntype = \"cylinder\"\npoint = [0.0, 0.0, 0.0]\naxis = [0.0, 0.0, 2.0]\nradius = 1e-4\n",
-                                 "name = \"die\"\ntype = \"plane\"\npoint = [0.0, 0.0, 0.0]\nnormal = [1.0, 0.0, 0.0]\narea = 1e-8\n");
-    expect_error(no_die, "container", "particles.generate.container", "needs a [[wall]] with type = \"cylinder\"");
+    std::string no_die = replace(
+        base,
+        "name = \"die\"\ntype = \"cylinder\"\npoint = [0.0, 0.0, 0.0]\naxis = [0.0, 0.0, 2.0]\nradius = "
+        "1e-4\n",
+        "name = \"die\"\ntype = \"plane\"\npoint = [0.0, 0.0, 0.0]\nnormal = [1.0, 0.0, 0.0]\narea = 1e-8\n");
+    expect_error(no_die, "container", "particles.generate.container",
+                 "needs a [[wall]] with type = \"cylinder\"");
     std::string box = replace(base, "container = \"die\"", "container = \"box\"");
     EXPECT_EQ(parse(box).particles.generate->container, GenerateConfig::Container::Box);
     box = replace(box, box.substr(box.find("[domain]"), box.find("[[material]]") - box.find("[domain]")), "");
-    expect_error(box, "container", "particles.generate.container", "container \"box\" needs a [domain] table");
+    expect_error(box, "container", "particles.generate.container",
+                 "container \"box\" needs a [domain] table");
 }
 
 TEST_F(CaseReader, WallRules) {
-    expect_error(replace(kCase, "name = \"punch\"", "name = \"floor\""), "name = \"floor\"\ntype = \"plane\"\npoint = [0.0, 0.0, 4e-4]",
-                 "wall[2].name", "used twice");
-    expect_error(replace(kCase, "type = \"cylinder\"", "type = \"sphere\""), "type = \"sphere\"", "wall[1].type",
-                 "expected \"plane\" or \"cylinder\"");
-    expect_error(replace(kCase, "normal = [0.0, 0.0, 1.0]", "axis = [0.0, 0.0, 1.0]"), "axis = [0.0, 0.0, 1.0]",
-                 "wall[0].axis", "belongs to cylinder walls, not to a plane [[wall]]");
+    expect_error(replace(kCase, "name = \"punch\"", "name = \"floor\""),
+                 "name = \"floor\"\ntype = \"plane\"\npoint = [0.0, 0.0, 4e-4]", "wall[2].name",
+                 "used twice");
+    expect_error(replace(kCase, "type = \"cylinder\"", "type = \"sphere\""), "type = \"sphere\"",
+                 "wall[1].type", "expected \"plane\" or \"cylinder\"");
+    expect_error(replace(kCase, "normal = [0.0, 0.0, 1.0]", "axis = [0.0, 0.0, 1.0]"),
+                 "axis = [0.0, 0.0, 1.0]", "wall[0].axis",
+                 "belongs to cylinder walls, not to a plane [[wall]]");
     expect_error(replace(kCase, "radius = 1e-4", "radius = 1e-4\narea = 1e-8"), "area = 1e-8", "wall[1].area",
                  "belongs to plane walls");
-    expect_error(replace(kCase, "normal = [0.0, 0.0, 1.0]", "normal = [0.0, 0.0, 0.0]"), "normal = [0.0, 0.0, 0.0]",
-                 "wall[0].normal", "not all zero");
+    expect_error(replace(kCase, "normal = [0.0, 0.0, 1.0]", "normal = [0.0, 0.0, 0.0]"),
+                 "normal = [0.0, 0.0, 0.0]", "wall[0].normal", "not all zero");
     expect_error(replace(kCase, "normal = [0.0, 0.0, 1.0]\n", ""), "[[wall]]", "wall[0].normal",
                  "required key is missing");
     expect_error(replace(kCase, "radius = 1e-4", "radius = -1e-4"), "radius = -1e-4", "wall[1].radius",
                  "a finite number > 0 (m), got -0.0001");
     expect_error(replace(kCase, "radius = 1e-4\nmaterial = \"steel\"", "radius = 1e-4\nmaterial = \"glass\""),
                  "material = \"glass\"", "wall[1].material", "unknown material 'glass'");
-    expect_error(replace(kCase, "radius = 1e-4", "radius = 1e-4\nthermal_expansion = nan"), "thermal_expansion = nan",
-                 "wall[1].thermal_expansion", "a finite number (1/K)");
-    expect_error(replace(kCase, "normal = [0.0, 0.0, -1.0]", "normal = [0.0, 0.0, -1.0]\narea = 0"), "area = 0",
-                 "wall[2].area", "a finite number > 0 (m^2)");
+    expect_error(replace(kCase, "radius = 1e-4", "radius = 1e-4\nthermal_expansion = nan"),
+                 "thermal_expansion = nan", "wall[1].thermal_expansion", "a finite number (1/K)");
+    expect_error(replace(kCase, "normal = [0.0, 0.0, -1.0]", "normal = [0.0, 0.0, -1.0]\narea = 0"),
+                 "area = 0", "wall[2].area", "a finite number > 0 (m^2)");
 
     std::string text = replace(kCase, "normal = [0.0, 0.0, 1.0]", "normal = [3.0, 0.0, 4.0]");
     text = replace(text, "radius = 1e-4", "radius = 1e-4\nthermal_expansion = 1.2e-5");
@@ -879,40 +927,47 @@ TEST_F(CaseReader, WallRules) {
 
 TEST_F(CaseReader, StageRules) {
     std::string none = kCase;
-    none = replace(none, none.substr(none.find("[[stage]]"), none.find("[output]") - none.find("[[stage]]")), "");
+    none = replace(none, none.substr(none.find("[[stage]]"), none.find("[output]") - none.find("[[stage]]")),
+                   "");
     expect_error(none, "", "stage", "at least one [[stage]]");
-    expect_error(replace(kCase, "name = \"heating\"", "name = \"loading\""), "name = \"loading\"\nduration = 600",
-                 "stage[1].name", "used twice");
+    expect_error(replace(kCase, "name = \"heating\"", "name = \"loading\""),
+                 "name = \"loading\"\nduration = 600", "stage[1].name", "used twice");
     expect_error(replace(kCase, "duration = 600", "duration = 0"), "duration = 0", "stage[1].duration",
                  "a finite number > 0 (s), got 0");
-    expect_error(replace(kCase, "duration = 1980.0\n", ""), "[[stage]]", "stage[0].duration", "required key is missing");
-    expect_error(replace(kCase, "temperature = [293.0, 293.0]", "temperature = [293.0]"), "temperature = [293.0]",
-                 "stage[0].temperature", "a finite number > 0 (K) or an array [start, end] of two");
-    expect_error(replace(kCase, "temperature = [293.0, 293.0]", "temperature = [293.0, -5]"), "temperature = [293.0",
-                 "stage[0].temperature", "got [293.0, -5]");
-    expect_error(replace(kCase, "temperature = 1373.0", "temperature = 0"), "temperature = 0", "stage[1].temperature",
-                 "> 0 (K)");
+    expect_error(replace(kCase, "duration = 1980.0\n", ""), "[[stage]]", "stage[0].duration",
+                 "required key is missing");
+    expect_error(replace(kCase, "temperature = [293.0, 293.0]", "temperature = [293.0]"),
+                 "temperature = [293.0]", "stage[0].temperature",
+                 "a finite number > 0 (K) or an array [start, end] of two");
+    expect_error(replace(kCase, "temperature = [293.0, 293.0]", "temperature = [293.0, -5]"),
+                 "temperature = [293.0", "stage[0].temperature", "got [293.0, -5]");
+    expect_error(replace(kCase, "temperature = 1373.0", "temperature = 0"), "temperature = 0",
+                 "stage[1].temperature", "> 0 (K)");
     expect_error(replace(kCase, "walls.floor", "walls.ceiling"), "walls.ceiling", "stage[1].walls.ceiling",
                  "no [[wall]] is named 'ceiling'; the walls are 'floor', 'die', 'punch'");
-    expect_error(replace(kCase, "{ pressure = 30e6 }", "{ pressure = 30e6, velocity = [0, 0, 1] }"), "{ pressure = 30e6",
-                 "stage[1].walls.punch", "exactly one of pressure");
+    expect_error(replace(kCase, "{ pressure = 30e6 }", "{ pressure = 30e6, velocity = [0, 0, 1] }"),
+                 "{ pressure = 30e6", "stage[1].walls.punch", "exactly one of pressure");
     expect_error(replace(kCase, "{ pressure = 30e6 }", "{ }"), "walls.punch = { }", "stage[1].walls.punch",
                  "got none");
     expect_error(replace(kCase, "{ pressure = 30e6 }", "3"), "walls.punch = 3", "stage[1].walls.punch",
                  "expected an inline table");
-    expect_error(replace(kCase, "{ pressure = 30e6 }", "{ pressure = inf }"), "walls.punch = { pressure = inf",
-                 "stage[1].walls.punch.pressure", "a finite number (Pa) or an array [start, end] of two");
+    expect_error(replace(kCase, "{ pressure = 30e6 }", "{ pressure = inf }"),
+                 "walls.punch = { pressure = inf", "stage[1].walls.punch.pressure",
+                 "a finite number (Pa) or an array [start, end] of two");
     expect_error(replace(kCase, "{ velocity = [0.0, 0.0, 0.0] }", "{ velocity = [0.0, 0.0] }"), "walls.floor",
                  "stage[1].walls.floor.velocity", "an array of 3 finite numbers (m/s)");
-    expect_error(replace(kCase, "{ velocity = [0.0, 0.0, 0.0] }", "{ radial_velocity = 1e-6 }"), "walls.floor",
-                 "stage[1].walls.floor.radial_velocity", "radial_velocity is for cylinder walls");
+    expect_error(replace(kCase, "{ velocity = [0.0, 0.0, 0.0] }", "{ radial_velocity = 1e-6 }"),
+                 "walls.floor", "stage[1].walls.floor.radial_velocity",
+                 "radial_velocity is for cylinder walls");
     // ramp_time (added key): a pressure ramp over part of the stage, then a hold.
-    expect_error(replace(kCase, "{ pressure = 30e6 }", "{ pressure = 30e6, ramp_time = 601.0 }"), "ramp_time = 601",
-                 "stage[1].walls.punch.ramp_time", "must not be longer than the stage (600 s)");
-    expect_error(replace(kCase, "{ pressure = 30e6 }", "{ pressure = 30e6, ramp_time = 0.0 }"), "ramp_time = 0.0",
-                 "stage[1].walls.punch.ramp_time", "a finite number > 0 (s)");
-    expect_error(replace(kCase, "{ velocity = [0.0, 0.0, 0.0] }", "{ velocity = [0.0, 0.0, 0.0], ramp_time = 1.0 }"),
-                 "ramp_time = 1.0", "stage[1].walls.floor.ramp_time", "applies to a pressure ramp");
+    expect_error(replace(kCase, "{ pressure = 30e6 }", "{ pressure = 30e6, ramp_time = 601.0 }"),
+                 "ramp_time = 601", "stage[1].walls.punch.ramp_time",
+                 "must not be longer than the stage (600 s)");
+    expect_error(replace(kCase, "{ pressure = 30e6 }", "{ pressure = 30e6, ramp_time = 0.0 }"),
+                 "ramp_time = 0.0", "stage[1].walls.punch.ramp_time", "a finite number > 0 (s)");
+    expect_error(
+        replace(kCase, "{ velocity = [0.0, 0.0, 0.0] }", "{ velocity = [0.0, 0.0, 0.0], ramp_time = 1.0 }"),
+        "ramp_time = 1.0", "stage[1].walls.floor.ramp_time", "applies to a pressure ramp");
     // pressure = ["current", end] (added): the ramp starts from the wall's load at the stage start.
     {
         const Case r = parse(
@@ -946,29 +1001,37 @@ TEST_F(CaseReader, StageRules) {
     expect_error(replace(kCase, "name = \"heating\"", "name = \"heating\"\nrve = \"box\""), "rve = \"box\"",
                  "stage[1].rve", "\"auto\", \"walls\" or \"specimen\"");
     {
-        const Case r = parse(replace(kCase, "{ pressure = 30e6 }", "{ pressure = [30e6, 0.0], ramp_time = 300.0 }"));
+        const Case r =
+            parse(replace(kCase, "{ pressure = 30e6 }", "{ pressure = [30e6, 0.0], ramp_time = 300.0 }"));
         ASSERT_TRUE(r.stages[1].walls.at("punch").ramp_time.has_value());
         EXPECT_EQ(*r.stages[1].walls.at("punch").ramp_time, 300.0);
         EXPECT_FALSE(r.stages[0].walls.at("punch").ramp_time.has_value());
     }
 
-    const Case c = parse(replace(kCase, "walls.floor = { velocity = [0.0, 0.0, 0.0] }",
-                                 "walls.floor = { velocity = [0.0, 0.0, 1e-6] }\nwalls.die = { radial_velocity = -1e-7 }"));
+    const Case c = parse(
+        replace(kCase, "walls.floor = { velocity = [0.0, 0.0, 0.0] }",
+                "walls.floor = { velocity = [0.0, 0.0, 1e-6] }\nwalls.die = { radial_velocity = -1e-7 }"));
     EXPECT_EQ(c.stages[1].walls.at("die").mode, WallControl::Mode::Velocity);
     EXPECT_EQ(c.stages[1].walls.at("die").radial_velocity, -1e-7);
     EXPECT_EQ(c.stages[1].walls.at("floor").velocity.z, 1e-6);
-    EXPECT_EQ(c.line_of("stage[1].walls.die.radial_velocity"),
-              line_of(replace(kCase, "walls.floor = { velocity = [0.0, 0.0, 0.0] }",
-                              "walls.floor = { velocity = [0.0, 0.0, 1e-6] }\nwalls.die = { radial_velocity = -1e-7 }"),
-                      "walls.die"));
+    EXPECT_EQ(
+        c.line_of("stage[1].walls.die.radial_velocity"),
+        line_of(
+            replace(kCase, "walls.floor = { velocity = [0.0, 0.0, 0.0] }",
+                    "walls.floor = { velocity = [0.0, 0.0, 1e-6] }\nwalls.die = { radial_velocity = -1e-7 }"),
+            "walls.die"));
 }
 
 TEST_F(CaseReader, PressureOnPlaneNeedsAnArea) {
     // Without the cylinder wall (and so without a die), the punch needs its own area.
-    std::string text = replace(kCase, "[[wall]]\nname = \"die\"\ntype = \"cylinder\"\npoint = [0.0, 0.0, 0.0]\naxis = [0.0, 0.0, 2.0]\nradius = 1e-4\nmaterial = \"steel\"\n\n", "");
-    expect_error(text, "walls.punch = { pressure = [0.0", "stage[0].walls.punch.pressure",
-                 "a pressure on the plane wall 'punch' needs an area: set area = ... (m^2) in its [[wall]] table, "
-                 "or add a cylinder wall");
+    std::string text = replace(kCase,
+                               "[[wall]]\nname = \"die\"\ntype = \"cylinder\"\npoint = [0.0, 0.0, 0.0]\naxis "
+                               "= [0.0, 0.0, 2.0]\nradius = 1e-4\nmaterial = \"steel\"\n\n",
+                               "");
+    expect_error(
+        text, "walls.punch = { pressure = [0.0", "stage[0].walls.punch.pressure",
+        "a pressure on the plane wall 'punch' needs an area: set area = ... (m^2) in its [[wall]] table, "
+        "or add a cylinder wall");
     text = replace(text, "normal = [0.0, 0.0, -1.0]", "normal = [0.0, 0.0, -1.0]\narea = 3.1e-8");
     EXPECT_NO_THROW(parse(text));
 }
@@ -976,7 +1039,8 @@ TEST_F(CaseReader, PressureOnPlaneNeedsAnArea) {
 TEST_F(CaseReader, OutputRules) {
     expect_error(replace(kCase, "track = [0, 1]", "track = [0, 9]"), "track = ", "output.track",
                  "particle id 9 is not in the particle file");
-    expect_error(replace(kCase, "track = [0, 1]", "track = [1, 1]"), "track = ", "output.track", "listed twice");
+    expect_error(replace(kCase, "track = [0, 1]", "track = [1, 1]"), "track = ", "output.track",
+                 "listed twice");
     expect_error(replace(kCase, "track_every = 1", "track_every = 0"), "track_every", "output.track_every",
                  "an integer >= 1 (steps), got 0");
     expect_error(replace(kCase, "snapshots = \"stage_end\"", "snapshots = \"all\""), "snapshots",
@@ -992,7 +1056,8 @@ TEST_F(CaseReader, OutputRules) {
     EXPECT_FALSE(c.output.snapshots);
     EXPECT_EQ(c.output.checkpoint_every, kInf);
     // Generated particles: ids are not known yet, so any id may be tracked.
-    EXPECT_NO_THROW(parse(replace(replace(kCase, kFileBlock, kGenerateBlock), "track = [0, 1]", "track = [0, 499]")));
+    EXPECT_NO_THROW(
+        parse(replace(replace(kCase, kFileBlock, kGenerateBlock), "track = [0, 1]", "track = [0, 499]")));
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -1010,8 +1075,10 @@ TEST_F(CaseReader, RoundTripThroughWriter) {
     varied = replace(varied, "checkpoint_every = 600.0", "checkpoint_every = inf");
     varied = replace(varied, "history_every = 10.0\n", "");
     varied = replace(varied, "name = \"steel\"", "name = \"tool \\\"steel\\\" 1.2e5\"");
-    varied = replace(varied, "materials = [\"steel\", \"NiAl\"]", "materials = [\"tool \\\"steel\\\" 1.2e5\", \"NiAl\"]");
-    for (int k = 0; k < 3; ++k) varied = replace(varied, "material = \"steel\"", "material = \"tool \\\"steel\\\" 1.2e5\"");
+    varied = replace(varied, "materials = [\"steel\", \"NiAl\"]",
+                     "materials = [\"tool \\\"steel\\\" 1.2e5\", \"NiAl\"]");
+    for (int k = 0; k < 3; ++k)
+        varied = replace(varied, "material = \"steel\"", "material = \"tool \\\"steel\\\" 1.2e5\"");
     std::string no_driving = replace(kCase, "surface_energy = 1.57\n", "");
     no_driving = replace(no_driving, "driving_force = true", "driving_force = false");
 
@@ -1058,7 +1125,7 @@ TEST_F(CaseReader, RoundTripOfUnusualFloats) {
 // Particle files
 
 class ParticleFile : public ::testing::Test {
-protected:
+  protected:
     // The error starts with "particles.csv:LINE:" and mentions `part`.
     static void expect_error(const std::string& text, int line, const std::string& part) {
         try {
@@ -1099,11 +1166,14 @@ TEST_F(ParticleFile, HeaderErrors) {
     expect_error("# only a comment\n\n", 0, "empty");
     expect_error("0,NiAl,0,0,0,1\n", 1, "header row");
     expect_error("id,material,x,y,z,radius,colour\n0,A,0,0,0,1,red\n", 1, "key 'colour': unknown column");
-    expect_error("id,material,x,y,z,radius,colour\n0,A,0,0,0,1,red\n", 1, "id, material, x, y, z, radius, vx");
-    expect_error("\nid,material,x,y,radius\n0,A,0,0,1\n", 2, "key 'z': the header row lacks this required column");
+    expect_error("id,material,x,y,z,radius,colour\n0,A,0,0,0,1,red\n", 1,
+                 "id, material, x, y, z, radius, vx");
+    expect_error("\nid,material,x,y,radius\n0,A,0,0,1\n", 2,
+                 "key 'z': the header row lacks this required column");
     expect_error("id,material,x,y,z,radius,vx,vy\n0,A,0,0,0,1,0,0\n", 1, "key 'vz'");
     expect_error("id,material,x,y,z,radius,wx,wy,wz,wx\n", 1, "names this column twice");
-    expect_error("id,material,x,y,z,radius,\n0,A,0,0,0,1,\n", 1, "an empty column name as field 7 (a stray comma?)");
+    expect_error("id,material,x,y,z,radius,\n0,A,0,0,0,1,\n", 1,
+                 "an empty column name as field 7 (a stray comma?)");
     expect_error("id,material,x,y,z,radius\n", 0, "no particles");
 }
 
@@ -1121,7 +1191,8 @@ TEST_F(ParticleFile, RowErrorsNameTheLine) {
     expect_error(header + "0,A,1,0,0,1\n", 3, "key 'id': duplicate particle id 0, already used on line 2");
     expect_error(header + "1.5,A,0,0,0,1\n", 3, "key 'id': expected an integer particle id, got '1.5'");
     expect_error(header + "1, ,0,0,0,1\n", 3, "key 'material': expected a material name");
-    expect_error("id,material,x,y,z,radius,vx,vy,vz\n0,A,0,0,0,1,0,x,0\n", 2, "key 'vy': expected a finite number (m/s)");
+    expect_error("id,material,x,y,z,radius,vx,vy,vz\n0,A,0,0,0,1,0,x,0\n", 2,
+                 "key 'vy': expected a finite number (m/s)");
 }
 
 TEST_F(ParticleFile, MissingFileIsNamed) {

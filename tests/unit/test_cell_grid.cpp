@@ -155,8 +155,10 @@ void check_scenario(const Scenario& sc, std::uint64_t seed) {
     const std::set<PairKey> expected = brute_force_pairs(s.box, x, r, sc.skin);
     EXPECT_GT(expected.size(), sc.n / 40) << "too few pairs to be a meaningful test";
     std::vector<PairKey> missing, extra;
-    std::set_difference(expected.begin(), expected.end(), listed.begin(), listed.end(), std::back_inserter(missing));
-    std::set_difference(listed.begin(), listed.end(), expected.begin(), expected.end(), std::back_inserter(extra));
+    std::set_difference(expected.begin(), expected.end(), listed.begin(), listed.end(),
+                        std::back_inserter(missing));
+    std::set_difference(listed.begin(), listed.end(), expected.begin(), expected.end(),
+                        std::back_inserter(extra));
     EXPECT_TRUE(missing.empty()) << missing.size() << " pairs missing, e.g. (" << std::get<0>(missing.front())
                                  << ", " << std::get<1>(missing.front()) << ", image "
                                  << int(std::get<2>(missing.front())) << ")";
@@ -225,17 +227,20 @@ TEST(CellGrid, PairListEqualsBruteForceOpenBox) {
 }
 
 TEST(CellGrid, PairListEqualsBruteForcePeriodicOneAxis) {
-    check_scenario({"periodic x", 800, {-1e-3, 0, 0}, {2e-3, 2e-3, 2e-3}, {true, false, false}, kR0, 0.2 * kR0},
-                   2);
-    check_scenario({"periodic z", 800, {0, 0, 0}, {2e-3, 2e-3, 3e-3}, {false, false, true}, kR0, 0.2 * kR0}, 3);
+    check_scenario(
+        {"periodic x", 800, {-1e-3, 0, 0}, {2e-3, 2e-3, 2e-3}, {true, false, false}, kR0, 0.2 * kR0}, 2);
+    check_scenario({"periodic z", 800, {0, 0, 0}, {2e-3, 2e-3, 3e-3}, {false, false, true}, kR0, 0.2 * kR0},
+                   3);
 }
 
 TEST(CellGrid, PairListEqualsBruteForcePeriodicTwoAxes) {
-    check_scenario({"periodic xy", 800, {0, 0, 0}, {2.5e-3, 2e-3, 2e-3}, {true, true, false}, kR0, 0.2 * kR0}, 4);
+    check_scenario({"periodic xy", 800, {0, 0, 0}, {2.5e-3, 2e-3, 2e-3}, {true, true, false}, kR0, 0.2 * kR0},
+                   4);
 }
 
 TEST(CellGrid, PairListEqualsBruteForcePeriodicThreeAxes) {
-    check_scenario({"periodic xyz", 1000, {0, 0, 0}, {2e-3, 2.2e-3, 2.4e-3}, {true, true, true}, kR0, 0.2 * kR0}, 5);
+    check_scenario(
+        {"periodic xyz", 1000, {0, 0, 0}, {2e-3, 2.2e-3, 2.4e-3}, {true, true, true}, kR0, 0.2 * kR0}, 5);
 }
 
 // Cut-off c = 3 r0 + skin = 3.2 r0 max: an axis of length 1.5 c has one cell, 2.5 c two cells.
@@ -245,17 +250,36 @@ TEST(CellGrid, PairListEqualsBruteForceOneAndTwoCellPeriodicAxes) {
     // inside the ranges so the cell counts do not depend on the drawn radii.
     const double skin = 0.2 * kR0;
     const double c = 3.0 * kR0 + skin;
-    check_scenario({"x one cell", 300, {0, 0, 0}, {1.3 * c, 2e-3, 2e-3}, {true, false, false}, kR0, skin, {1, 0, 0}},
-                   6);
-    check_scenario({"y two cells", 400, {0, 0, 0}, {2e-3, 2.3 * c, 2e-3}, {false, true, false}, kR0, skin, {0, 2, 0}},
-                   7);
-    check_scenario({"xyz 1 x 2 x many", 400, {0, 0, 0}, {1.3 * c, 2.3 * c, 3e-3}, {true, true, true}, kR0, skin,
+    check_scenario(
+        {"x one cell", 300, {0, 0, 0}, {1.3 * c, 2e-3, 2e-3}, {true, false, false}, kR0, skin, {1, 0, 0}}, 6);
+    check_scenario(
+        {"y two cells", 400, {0, 0, 0}, {2e-3, 2.3 * c, 2e-3}, {false, true, false}, kR0, skin, {0, 2, 0}},
+        7);
+    check_scenario({"xyz 1 x 2 x many",
+                    400,
+                    {0, 0, 0},
+                    {1.3 * c, 2.3 * c, 3e-3},
+                    {true, true, true},
+                    kR0,
+                    skin,
                     {1, 2, 0}},
                    8);
-    check_scenario({"xyz 1 x 1 x 1", 60, {0, 0, 0}, {1.2 * c, 1.4 * c, 1.3 * c}, {true, true, true}, kR0, skin,
+    check_scenario({"xyz 1 x 1 x 1",
+                    60,
+                    {0, 0, 0},
+                    {1.2 * c, 1.4 * c, 1.3 * c},
+                    {true, true, true},
+                    kR0,
+                    skin,
                     {1, 1, 1}},
                    9);
-    check_scenario({"xyz 2 x 2 x 2", 150, {0, 0, 0}, {2.2 * c, 2.4 * c, 2.1 * c}, {true, true, true}, kR0, skin,
+    check_scenario({"xyz 2 x 2 x 2",
+                    150,
+                    {0, 0, 0},
+                    {2.2 * c, 2.4 * c, 2.1 * c},
+                    {true, true, true},
+                    kR0,
+                    skin,
                     {2, 2, 2}},
                    10);
 }
@@ -275,11 +299,15 @@ TEST(CellGrid, PairListEqualsBruteForceSparseSystem) {
 
 // Dense, overlapping specimen (as during compaction): many pairs per particle.
 TEST(CellGrid, PairListEqualsBruteForceDenseOverlapping) {
-    check_scenario({"dense periodic x", 1500, {0, 0, 0}, {1.2e-3, 1.2e-3, 1.2e-3}, {true, false, false}, kR0,
+    check_scenario({"dense periodic x",
+                    1500,
+                    {0, 0, 0},
+                    {1.2e-3, 1.2e-3, 1.2e-3},
+                    {true, false, false},
+                    kR0,
                     0.15 * kR0},
                    13);
 }
-
 
 // The rebuild test (pair_list_may_miss_contact) against brute force: after random motions (most
 // particles slow, a few fast, all radii grown), whenever it says the list still holds, every pair
@@ -297,7 +325,8 @@ void check_rebuild_test(const Scenario& sc, std::uint64_t seed) {
     sdem::build_pair_list(grid, s.box, x, r, sc.skin, pl);
     std::set<PairKey> listed;
     for (std::uint32_t i = 0; i < sc.n; ++i)
-        for (std::uint32_t k = pl.begin[i]; k < pl.begin[i + 1]; ++k) listed.insert({i, pl.partner[k], pl.image[k]});
+        for (std::uint32_t k = pl.begin[i]; k < pl.begin[i + 1]; ++k)
+            listed.insert({i, pl.partner[k], pl.image[k]});
 
     std::mt19937_64 rng(seed + 100);
     std::uniform_real_distribution<double> unit(0.0, 1.0);
@@ -327,7 +356,8 @@ void check_rebuild_test(const Scenario& sc, std::uint64_t seed) {
         const int fast = 1 + static_cast<int>(6 * unit(rng));
         double d_max = 0.0;
         for (int f = 0; f < fast; ++f) {
-            const auto i = static_cast<std::uint32_t>(unit(rng) * static_cast<double>(sc.n)) % static_cast<std::uint32_t>(sc.n);
+            const auto i = static_cast<std::uint32_t>(unit(rng) * static_cast<double>(sc.n)) %
+                           static_cast<std::uint32_t>(sc.n);
             now[i] = x[i] + (0.9 * sc.skin * unit(rng)) * direction();
             if (f == 0 && pl.begin[i + 1] > pl.begin[i]) {
                 const std::uint32_t j = pl.partner[pl.begin[i]];
@@ -343,7 +373,8 @@ void check_rebuild_test(const Scenario& sc, std::uint64_t seed) {
             now[j] = x[j];
         }
         for (std::size_t i = 0; i < sc.n; ++i) d_max = std::max(d_max, sdem::norm(now[i] - x[i]));
-        const bool may_miss = sdem::pair_list_may_miss_contact(grid, s.box, x, r, now, growth, sc.skin, scratch);
+        const bool may_miss =
+            sdem::pair_list_may_miss_contact(grid, s.box, x, r, now, growth, sc.skin, scratch);
         // Pairs touching now, with every radius grown by `growth`.
         const std::set<PairKey> touching = brute_force_pairs(s.box, now, r, 2.0 * growth);
         int missed = 0;
@@ -359,19 +390,20 @@ void check_rebuild_test(const Scenario& sc, std::uint64_t seed) {
             kept_beyond_usual += d_max + growth > 0.5 * sc.skin;
         }
     }
-    std::printf("    %s: rebuilt %d of %d (%d of %d shut gaps), kept %d beyond the usual test\n", sc.name.c_str(),
-                rebuilt, trials, closed_noticed, trials / 2, kept_beyond_usual);
+    std::printf("    %s: rebuilt %d of %d (%d of %d shut gaps), kept %d beyond the usual test\n",
+                sc.name.c_str(), rebuilt, trials, closed_noticed, trials / 2, kept_beyond_usual);
     EXPECT_EQ(missed_when_kept, 0) << "a touching pair is missing from a list the test kept";
     EXPECT_EQ(closed_noticed, trials / 2);
     EXPECT_GT(kept_beyond_usual, 0);
 }
 
 TEST(CellGrid, RebuildTestNeverKeepsAListThatMissesAContact) {
-    check_rebuild_test({"open", 900, {0, 0, 0}, {2.5e-3, 2.5e-3, 2.5e-3}, {false, false, false}, kR0, 0.3 * kR0}, 11);
-    check_rebuild_test({"periodic xyz", 900, {0, 0, 0}, {2.2e-3, 2.2e-3, 2.5e-3}, {true, true, true}, kR0, 0.3 * kR0},
-                       12);
-    check_rebuild_test({"periodic xy", 900, {0, 0, 0}, {2.2e-3, 2.2e-3, 2.5e-3}, {true, true, false}, kR0, 0.2 * kR0},
-                       13);
+    check_rebuild_test(
+        {"open", 900, {0, 0, 0}, {2.5e-3, 2.5e-3, 2.5e-3}, {false, false, false}, kR0, 0.3 * kR0}, 11);
+    check_rebuild_test(
+        {"periodic xyz", 900, {0, 0, 0}, {2.2e-3, 2.2e-3, 2.5e-3}, {true, true, true}, kR0, 0.3 * kR0}, 12);
+    check_rebuild_test(
+        {"periodic xy", 900, {0, 0, 0}, {2.2e-3, 2.2e-3, 2.5e-3}, {true, true, false}, kR0, 0.2 * kR0}, 13);
     // Enough particles for the test's threads (sdem::kParallelMin), at the same density.
     check_rebuild_test({"periodic xyz, threaded",
                         2500,

@@ -53,7 +53,8 @@ sdem::Case cluster_case() {
             for (int k = 0; k < 2; ++k) {
                 const Vec3 x{i * s, j * s, 0.999 * kR + k * s};
                 const Vec3 v{1e-9 * (j - 0.5), 2e-9 * (i - 1.0), -1e-9 * k};
-                c.particles.records.push_back(rig::particle(id, "NiAl", x, kR * (1.0 + 0.001 * (i + 2 * j + 4 * k)), v));
+                c.particles.records.push_back(
+                    rig::particle(id, "NiAl", x, kR * (1.0 + 0.001 * (i + 2 * j + 4 * k)), v));
                 id += 3;
             }
     c.walls.push_back(rig::plane("floor", "steel", {0, 0, 0}, {0, 0, 1}));
@@ -73,7 +74,9 @@ bool same_bits(const std::vector<T>& a, const std::vector<T>& b) {
     return a.size() == b.size() && std::memcmp(a.data(), b.data(), a.size() * sizeof(T)) == 0;
 }
 
-bool same_bits(const Vec3& a, const Vec3& b) { return std::memcmp(&a, &b, sizeof(Vec3)) == 0; }
+bool same_bits(const Vec3& a, const Vec3& b) {
+    return std::memcmp(&a, &b, sizeof(Vec3)) == 0;
+}
 
 // Everything that evolves, bit for bit; pair contacts out of contact carry no state.
 void expect_same_state(const Simulation& a, const Simulation& b) {

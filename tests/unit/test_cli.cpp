@@ -3,6 +3,7 @@
 
 #include "support/command.hpp"
 
+#include <sys/wait.h>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
@@ -10,7 +11,6 @@
 #include <set>
 #include <sstream>
 #include <string>
-#include <sys/wait.h>
 
 namespace {
 
@@ -19,7 +19,7 @@ namespace fs = std::filesystem;
 using cmd::sinterdem;
 
 class Cli : public ::testing::Test {
-protected:
+  protected:
     void SetUp() override {
         dir_ = fs::temp_directory_path() / ("sinterdem_cli_" + std::to_string(::getpid()) + "_" +
                                             ::testing::UnitTest::GetInstance()->current_test_info()->name());
@@ -81,8 +81,9 @@ TEST_F(Cli, RunWritesTheOutputsAndRefusesToOverwrite) {
     const fs::path out = dir_ / "out";
     const cmd::Result r = sinterdem("run " + c.string() + " --out " + out.string() + " --quiet");
     ASSERT_EQ(r.code, 0) << r.output;
-    for (const char* f : {"history.csv", "track.csv", "summary.json", "case.toml", "snapshots/settle/particles.csv",
-                          "snapshots/settle/necks.csv", "snapshots/settle/particles.vtu", "snapshots/settle/necks.vtu"})
+    for (const char* f :
+         {"history.csv", "track.csv", "summary.json", "case.toml", "snapshots/settle/particles.csv",
+          "snapshots/settle/necks.csv", "snapshots/settle/particles.vtu", "snapshots/settle/necks.vtu"})
         EXPECT_TRUE(fs::exists(out / f)) << f;
     // The resolved case is itself a valid case.
     EXPECT_EQ(sinterdem("check " + (out / "case.toml").string()).code, 0);
@@ -105,9 +106,26 @@ TEST_F(Cli, HistoryHasTheDocumentedColumns) {
     std::set<std::string> columns;
     std::stringstream fields(header);
     for (std::string f; std::getline(fields, f, ',');) columns.insert(f);
-    for (const char* col : {"time", "step", "stage", "temperature", "relative_density", "sxx", "syy", "szz", "sxy",
-                            "sxz", "syz", "sxx_sint", "syy_sint", "szz_sint", "sxx_ve", "syy_ve", "szz_ve",
-                            "kinetic_energy", "contacts", "necks"})
+    for (const char* col : {"time",
+                            "step",
+                            "stage",
+                            "temperature",
+                            "relative_density",
+                            "sxx",
+                            "syy",
+                            "szz",
+                            "sxy",
+                            "sxz",
+                            "syz",
+                            "sxx_sint",
+                            "syy_sint",
+                            "szz_sint",
+                            "sxx_ve",
+                            "syy_ve",
+                            "szz_ve",
+                            "kinetic_energy",
+                            "contacts",
+                            "necks"})
         EXPECT_TRUE(columns.count(col)) << col;
     std::ifstream tin(out / "track.csv");
     std::getline(tin, header);

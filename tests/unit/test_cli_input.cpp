@@ -14,10 +14,11 @@ namespace {
 namespace fs = std::filesystem;
 
 class CliInput : public ::testing::Test {
-protected:
+  protected:
     void SetUp() override {
         std::ofstream(dir_ / "p.csv") << "id,material,x,y,z,radius\n1,m,0,0,1e-3,1e-3\n";
-        std::ofstream(dir_ / "case.toml") << cmd::floor_case_head() << "[[stage]]\nname = \"s\"\nduration = 1e-6\n";
+        std::ofstream(dir_ / "case.toml")
+            << cmd::floor_case_head() << "[[stage]]\nname = \"s\"\nduration = 1e-6\n";
     }
     std::string path(const std::string& name) const { return (dir_ / name).string(); }
 
@@ -44,7 +45,7 @@ TEST_F(CliInput, UnknownOptionsOfEveryCommand) {
 
 TEST_F(CliInput, BadArgumentsOfKnownOptions) {
     const std::string c = path("case.toml"), out = path("out");
-    expect_usage_error("run " + c, "--out");                              // required option missing
+    expect_usage_error("run " + c, "--out");  // required option missing
     expect_usage_error("run " + c + " --out " + out + " --threads two", "--threads");
     expect_usage_error("run " + c + " --out " + out + " --threads -1", "--threads");
     expect_usage_error("check " + c + " " + path("other.toml"), "other.toml");  // one case only
@@ -59,8 +60,9 @@ TEST_F(CliInput, MissingAndBadFilesNameThem) {
     fs::remove(dir_ / "p.csv");
     expect_usage_error("check " + path("case.toml"), "cannot read the particle file '" + path("p.csv") + "'");
     std::ofstream(dir_ / "p.csv") << "id,material,x,y,z,radius\n1,m,0,0,-1e-3,1e-3\n";
-    expect_usage_error("check " + path("case.toml"), path("p.csv") + ":2: particle 1 at [0, 0, -0.001] lies outside "
-                                                                     "the plane wall 'floor'");
+    expect_usage_error("check " + path("case.toml"), path("p.csv") +
+                                                         ":2: particle 1 at [0, 0, -0.001] lies outside "
+                                                         "the plane wall 'floor'");
     std::ofstream(dir_ / "p.csv") << "id,material,x,y,z,radius\n1,m,0,0,1e-3\n";
     expect_usage_error("check " + path("case.toml"), path("p.csv") + ":2: expected 6 comma-separated fields");
     std::ofstream(dir_ / "case.toml") << "[simulation\n";

@@ -37,7 +37,9 @@ Vec3 random_unit(std::mt19937_64& rng) {
 }
 
 // Tangential part of v with respect to the unit normal n.
-Vec3 tangential_part(const Vec3& v, const Vec3& n) { return v - sdem::dot(v, n) * n; }
+Vec3 tangential_part(const Vec3& v, const Vec3& n) {
+    return v - sdem::dot(v, n) * n;
+}
 
 // --- Hertz (paper Eq. 1) -------------------------------------------------------------------
 
@@ -202,7 +204,8 @@ TEST(MindlinTangential, SteadySlidingAlignsWithNewVelocity) {
     const Vec3 vt{0.0, 1.0, 0.0};
     const double dt = 0.05 * cap / k_t;  // each step slides 5 % of the elastic limit
     Vec3 f{};
-    for (int step = 0; step < 2000; ++step) f = sdem::mindlin_coulomb_tangential(p, r_star, m_star, u, fn, vt, dt, xi);
+    for (int step = 0; step < 2000; ++step)
+        f = sdem::mindlin_coulomb_tangential(p, r_star, m_star, u, fn, vt, dt, xi);
     EXPECT_NEAR(sdem::norm(f), cap, 1e-13 * cap);
     EXPECT_GT(f.y / sdem::norm(f), 1.0 - 1e-9);
 }
@@ -259,14 +262,16 @@ TEST(EffectiveModuli, Eq2HandValuesAndSymmetry) {
     const double e1 = 200e9, nu1 = 0.3, e2 = 70e9, nu2 = 0.25;
     const double expected = 1.0 / ((1.0 - 0.09) / 200e9 + (1.0 - 0.0625) / 70e9);
     EXPECT_NEAR(sdem::effective_young_modulus(e1, nu1, e2, nu2), expected, 1e-15 * expected);
-    EXPECT_EQ(sdem::effective_young_modulus(e1, nu1, e2, nu2), sdem::effective_young_modulus(e2, nu2, e1, nu1));
+    EXPECT_EQ(sdem::effective_young_modulus(e1, nu1, e2, nu2),
+              sdem::effective_young_modulus(e2, nu2, e1, nu1));
     // Identical materials: E* = E / (2 (1 - nu^2)).
     EXPECT_NEAR(sdem::effective_young_modulus(e1, nu1, e1, nu1), 200e9 / (2.0 * 0.91), 1e-15 * 200e9);
     // Shear: 1/G* = (2 - nu_i)/G_i + (2 - nu_j)/G_j, G = E / (2 (1 + nu)).
     const double g1 = e1 / 2.6, g2 = e2 / 2.5;
     const double g_expected = 1.0 / (1.7 / g1 + 1.75 / g2);
     EXPECT_NEAR(sdem::effective_shear_modulus(e1, nu1, e2, nu2), g_expected, 1e-15 * g_expected);
-    EXPECT_EQ(sdem::effective_shear_modulus(e1, nu1, e2, nu2), sdem::effective_shear_modulus(e2, nu2, e1, nu1));
+    EXPECT_EQ(sdem::effective_shear_modulus(e1, nu1, e2, nu2),
+              sdem::effective_shear_modulus(e2, nu2, e1, nu1));
 }
 
 // A rigid partner (E = inf, as a die wall may be) contributes nothing to the compliance.

@@ -26,7 +26,8 @@ TEST(Examples, EveryExampleCaseIsValid) {
 
 const sdem::InteractionConfig& pair(const sdem::Case& c, const std::string& a, const std::string& b) {
     for (const auto& ic : c.interactions)
-        if ((ic.material_a == a && ic.material_b == b) || (ic.material_a == b && ic.material_b == a)) return ic;
+        if ((ic.material_a == a && ic.material_b == b) || (ic.material_a == b && ic.material_b == a))
+            return ic;
     throw std::runtime_error("no interaction " + a + "-" + b);
 }
 
@@ -42,8 +43,10 @@ TEST(Examples, HotPressingStudyIsThePapers) {
         t += c.stages[k].duration;
         EXPECT_NEAR(t / 60.0, ends_min[k], 1e-9) << names[k];
     }
-    EXPECT_NEAR((c.stages[1].temperature_end - c.stages[1].temperature_start) / (c.stages[1].duration / 60.0), 15.0, 1e-9);
-    EXPECT_NEAR((c.stages[3].temperature_start - c.stages[3].temperature_end) / (c.stages[3].duration / 60.0), 10.0, 1e-9);
+    EXPECT_NEAR((c.stages[1].temperature_end - c.stages[1].temperature_start) / (c.stages[1].duration / 60.0),
+                15.0, 1e-9);
+    EXPECT_NEAR((c.stages[3].temperature_start - c.stages[3].temperature_end) / (c.stages[3].duration / 60.0),
+                10.0, 1e-9);
     EXPECT_EQ(c.stages[2].temperature_start, 1673.0);
     EXPECT_EQ(c.stages[2].temperature_end, 1673.0);
     for (std::size_t k = 1; k < 4; ++k) EXPECT_EQ(c.stages[k].walls.at("punch").pressure_end, 30e6);

@@ -31,7 +31,7 @@ namespace {
 namespace fs = std::filesystem;
 
 class FolderSafety : public ::testing::Test {
-protected:
+  protected:
     void write(const fs::path& p, const std::string& text) {
         fs::create_directories(p.parent_path());
         std::ofstream(p, std::ios::binary) << text;
@@ -46,14 +46,16 @@ protected:
     }
 
     // Two particles on a floor, 1 µs steps; STAGES replaces the single short stage.
-    fs::path small_case(const fs::path& file, const std::string& stages = "[[stage]]\nname = \"settle\"\nduration = 1e-5\n",
+    fs::path small_case(const fs::path& file,
+                        const std::string& stages = "[[stage]]\nname = \"settle\"\nduration = 1e-5\n",
                         const std::string& material = "m") {
         std::string head = cmd::floor_case_head();
         if (material != "m") {
-            for (std::size_t at; (at = head.find("\"m\"")) != std::string::npos;) head.replace(at, 3, casetext::quoted(material));
+            for (std::size_t at; (at = head.find("\"m\"")) != std::string::npos;)
+                head.replace(at, 3, casetext::quoted(material));
         }
-        write(file.parent_path() / "p.csv", "id,material,x,y,z,radius\n1," + material + ",0,0,1e-3,1e-3\n2," + material +
-                                                ",3e-3,0,1e-3,1e-3\n");
+        write(file.parent_path() / "p.csv", "id,material,x,y,z,radius\n1," + material + ",0,0,1e-3,1e-3\n2," +
+                                                material + ",3e-3,0,1e-3,1e-3\n");
         write(file, head + stages);
         return file;
     }
@@ -61,8 +63,9 @@ protected:
     // 30 NiAl grains generated in a die and pressed for a few steps (at a prescribed punch speed: a
     // pressure-held punch would not reach its target in so short a stage, which the run refuses).
     fs::path generated_case(const fs::path& file) {
-        write(file, "[simulation]\ntime_step = \"auto\"\nmass_scaling = 1e6\n\n" + casetext::niAl() + casetext::rigid_steel() +
-                        casetext::interaction("NiAl", "NiAl") + casetext::interaction("NiAl", "steel", "0.1") +
+        write(file, "[simulation]\ntime_step = \"auto\"\nmass_scaling = 1e6\n\n" + casetext::niAl() +
+                        casetext::rigid_steel() + casetext::interaction("NiAl", "NiAl") +
+                        casetext::interaction("NiAl", "steel", "0.1") +
                         R"([particles.generate]
 container = "die"
 count = 30
@@ -71,8 +74,10 @@ relative_density = 0.5
 material = "NiAl"
 size = { distribution = "lognormal", median_diameter = 10e-6, sigma_ln = 0.2, min_diameter = 7e-6, max_diameter = 14e-6 }
 
-)" + casetext::floor_plane() + casetext::plane("punch", "[0.0, 0.0, 1.0]", "[0.0, 0.0, -1.0]") +
-                        casetext::cylinder("die", "[0.0, 0.0, 0.0]", "[0.0, 0.0, 1.0]", "1.5e-5") + R"([[stage]]
+)" + casetext::floor_plane() +
+                        casetext::plane("punch", "[0.0, 0.0, 1.0]", "[0.0, 0.0, -1.0]") +
+                        casetext::cylinder("die", "[0.0, 0.0, 0.0]", "[0.0, 0.0, 1.0]", "1.5e-5") +
+                        R"([[stage]]
 name = "press"
 duration = 2e-6
 walls.punch = { velocity = [0.0, 0.0, -0.05] }
@@ -87,20 +92,25 @@ walls.punch = { velocity = [0.0, 0.0, -0.05] }
 
 TEST_F(FolderSafety, TwoRunsStartedAtOnceIntoOneFolderLetExactlyOneProceed) {
     // Long enough (50 000 steps) that the two runs overlap; each trial starts both at once.
-    const fs::path c = small_case(tmp_ / "case.toml", "[[stage]]\nname = \"settle\"\nduration = 5e-2\n[output]\nhistory_every = 1e-4\n");
+    const fs::path c =
+        small_case(tmp_ / "case.toml",
+                   "[[stage]]\nname = \"settle\"\nduration = 5e-2\n[output]\nhistory_every = 1e-4\n");
     for (int trial = 0; trial < 4; ++trial) {
         const fs::path out = tmp_ / ("out" + std::to_string(trial));
-        const fs::path log_a = tmp_ / ("a" + std::to_string(trial)), log_b = tmp_ / ("b" + std::to_string(trial));
+        const fs::path log_a = tmp_ / ("a" + std::to_string(trial)),
+                       log_b = tmp_ / ("b" + std::to_string(trial));
         int a = 0, b = 0;
         {
             proc::Child first({"run", c.string(), "--out", out.string(), "--quiet"}, log_a);
-            proc::Child second({"run", c.string(), "--out", out.string(), "--quiet", "--set", "interaction.0.friction=0.5"},
-                               log_b);
+            proc::Child second(
+                {"run", c.string(), "--out", out.string(), "--quiet", "--set", "interaction.0.friction=0.5"},
+                log_b);
             a = first.wait();
             b = second.wait();
         }
-        ASSERT_TRUE((a == 0 && b == 2) || (a == 2 && b == 0)) << "trial " << trial << ": exits " << a << " and " << b
-                                                              << "\n" << read(log_a) << read(log_b);
+        ASSERT_TRUE((a == 0 && b == 2) || (a == 2 && b == 0))
+            << "trial " << trial << ": exits " << a << " and " << b << "\n"
+            << read(log_a) << read(log_b);
         const std::string refused = read(a == 2 ? log_a : log_b);
         EXPECT_NE(refused.find(out.string()), std::string::npos) << refused;
         // The history is one run's: every row has the header's number of fields.
@@ -212,7 +222,8 @@ TEST_F(FolderSafety, ReportKeepsSameNamedPlotsItDidNotWriteAndListsOnlyItsOwn) {
     cmd::Result r = cmd::sinterdem("report " + q(out));
     ASSERT_EQ(r.code, 0) << r.output;
     EXPECT_EQ(read(out / "plots/density_temperature.png"), "my own figure");
-    EXPECT_NE(r.output.find("density_temperature.png exists and sinterdem did not write it"), std::string::npos)
+    EXPECT_NE(r.output.find("density_temperature.png exists and sinterdem did not write it"),
+              std::string::npos)
         << r.output;
     const std::vector<std::string> listed =
         nlohmann::json::parse(read(out / sdem::RunFolder::kManifestName))["files"];
@@ -247,8 +258,9 @@ TEST_F(FolderSafety, ReportReadsNonUtf8BytesGracefully) {
 TEST_F(FolderSafety, StageNamesThatAreNotOneSafeFolderNameAreRejectedAtInput) {
     const fs::path c = small_case(tmp_ / "case.toml");
     const std::string text = read(c);
-    for (const std::string& name : std::vector<std::string>{"x/../settle", "../../escape", ".", "..", "a\\\\b", "a\\nb", "tab\\there",
-                                   std::string(256, 'n')}) {
+    for (const std::string& name :
+         std::vector<std::string>{"x/../settle", "../../escape", ".", "..", "a\\\\b", "a\\nb", "tab\\there",
+                                  std::string(256, 'n')}) {
         std::string t = text;
         t.replace(t.find("name = \"settle\""), 15, "name = \"" + name + "\"");
         const fs::path bad = tmp_ / "bad.toml";
@@ -268,7 +280,8 @@ TEST_F(FolderSafety, StageNamesThatAreNotOneSafeFolderNameAreRejectedAtInput) {
     std::string t = text;
     t.replace(t.find("name = \"settle\""), 15, "name = \"Sinter, \\\"heiß\\\" \"");
     write(tmp_ / "ok.toml", t);
-    const cmd::Result ok = cmd::sinterdem("run " + q(tmp_ / "ok.toml") + " --out " + q(tmp_ / "ok") + " --quiet");
+    const cmd::Result ok =
+        cmd::sinterdem("run " + q(tmp_ / "ok.toml") + " --out " + q(tmp_ / "ok") + " --quiet");
     EXPECT_EQ(ok.code, 0) << ok.output;
     EXPECT_TRUE(fs::exists(tmp_ / "ok/snapshots/Sinter, \"heiß\" /particles.csv"));
 }
@@ -288,8 +301,9 @@ TEST_F(FolderSafety, MaterialNamesWithCommasAndQuotesRoundTripThroughTheParticle
     ASSERT_EQ(records.size(), names.size());
     for (std::size_t k = 0; k < names.size(); ++k) EXPECT_EQ(records[k].material, names[k]);
     // Blanks around a quoted field go, inside it they stay; a broken quote is named.
-    EXPECT_EQ(sdem::parse_particle_file("id,material,x,y,z,radius\n1 , \" a b \" ,0,0,0,1\n", "p.csv")[0].material,
-              " a b ");
+    EXPECT_EQ(
+        sdem::parse_particle_file("id,material,x,y,z,radius\n1 , \" a b \" ,0,0,0,1\n", "p.csv")[0].material,
+        " a b ");
     for (const char* bad : {"1,\"Ni,0,0,0,1\n", "1,\"Ni\"x,0,0,0,1\n"}) {
         try {
             sdem::parse_particle_file(std::string("id,material,x,y,z,radius\n") + bad, "p.csv");
@@ -305,7 +319,8 @@ TEST_F(FolderSafety, AGeneratedSpecimenWithACommaInAMaterialNameIsReadBack) {
     // The specimen.csv of a generated run is the particle file of its resolved case.
     const fs::path g = generated_case(tmp_ / "gen.toml");
     std::string text = read(g);
-    for (std::size_t at = 0; (at = text.find("\"NiAl\"", at)) != std::string::npos; at += 7) text.replace(at, 6, "\"Ni,Al\"");
+    for (std::size_t at = 0; (at = text.find("\"NiAl\"", at)) != std::string::npos; at += 7)
+        text.replace(at, 6, "\"Ni,Al\"");
     write(g, text);
     const fs::path out = tmp_ / "out";
     cmd::Result r = cmd::sinterdem("run " + q(g) + " --out " + q(out) + " --quiet");
@@ -353,7 +368,8 @@ TEST_F(FolderSafety, AnEmptyClaimIsNoResultAndTheResumeAdviceLeadsSomewhere) {
 // --- D12: environment failures ------------------------------------------------------------------
 
 TEST_F(FolderSafety, AnUnwritableOutputFolderIsBadInputNamingIt) {
-    const cmd::Result r = cmd::sinterdem("run " + q(small_case(tmp_ / "case.toml")) + " --out /proc/self --quiet");
+    const cmd::Result r =
+        cmd::sinterdem("run " + q(small_case(tmp_ / "case.toml")) + " --out /proc/self --quiet");
     EXPECT_EQ(r.code, 2) << r.output;
     EXPECT_NE(r.output.find("cannot write into the output folder /proc/self"), std::string::npos) << r.output;
 }
@@ -366,13 +382,16 @@ TEST_F(FolderSafety, ACheckpointThatIsAFolderIsBadInputNamingIt) {
     fs::create_directories(out / sdem::kCheckpointPath);
     const cmd::Result r = cmd::sinterdem("run " + q(c) + " --out " + q(out) + " --quiet --resume");
     EXPECT_EQ(r.code, 2) << r.output;
-    EXPECT_NE(r.output.find((out / sdem::kCheckpointPath).string() + " is not a regular file"), std::string::npos)
+    EXPECT_NE(r.output.find((out / sdem::kCheckpointPath).string() + " is not a regular file"),
+              std::string::npos)
         << r.output;
 }
 
 TEST_F(FolderSafety, AFileSizeLimitFailsLikeAFullDiskAndLeavesNoTemporary) {
     // history.csv outgrows 64 KiB after the first checkpoints.
-    const fs::path c = small_case(tmp_ / "case.toml", "[[stage]]\nname = \"settle\"\nduration = 2e-2\n[output]\nhistory_every = 1e-6\n");
+    const fs::path c =
+        small_case(tmp_ / "case.toml",
+                   "[[stage]]\nname = \"settle\"\nduration = 2e-2\n[output]\nhistory_every = 1e-6\n");
     const fs::path out = tmp_ / "out";
     const cmd::Result r = cmd::sinterdem("run " + q(c) + " --out " + q(out) + " --quiet", "ulimit -f 128;");
     EXPECT_EQ(r.code, 1) << r.output;
@@ -386,7 +405,9 @@ TEST_F(FolderSafety, AFileSizeLimitFailsLikeAFullDiskAndLeavesNoTemporary) {
 // --- D16: files of finished stages deleted before --resume --------------------------------------
 
 TEST_F(FolderSafety, ResumeRestoresADeletedCaseTomlAndSnapshot) {
-    const fs::path c = small_case(tmp_ / "case.toml", "[[stage]]\nname = \"a\"\nduration = 1e-5\n[[stage]]\nname = \"b\"\nduration = 1e-5\n");
+    const fs::path c =
+        small_case(tmp_ / "case.toml",
+                   "[[stage]]\nname = \"a\"\nduration = 1e-5\n[[stage]]\nname = \"b\"\nduration = 1e-5\n");
     const fs::path out = tmp_ / "out";
     ASSERT_EQ(cmd::sinterdem("run " + q(c) + " --out " + q(out) + " --quiet").code, 0);
     const std::string resolved = read(out / "case.toml");
@@ -406,7 +427,8 @@ TEST_F(FolderSafety, ResumeRestoresADeletedCaseTomlAndSnapshot) {
     cmd::Result r = cmd::sinterdem("run " + q(c) + " --out " + q(out) + " --quiet --resume");
     EXPECT_EQ(r.code, 0) << r.output;
     EXPECT_EQ(read(out / "case.toml"), resolved);
-    for (std::size_t k = 0; k < files.size(); ++k) EXPECT_TRUE(read(out / "snapshots/a" / files[k]) == snapshot[k]) << files[k];
+    for (std::size_t k = 0; k < files.size(); ++k)
+        EXPECT_TRUE(read(out / "snapshots/a" / files[k]) == snapshot[k]) << files[k];
     EXPECT_EQ(summary(), finished);
 
     // Without the checkpoint of that stage end the snapshot is named as lost.

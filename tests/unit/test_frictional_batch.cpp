@@ -60,8 +60,12 @@ Result scalar(const Contact& c, double dt) {
     return r;
 }
 
-bool same(double a, double b) { return std::bit_cast<std::uint64_t>(a) == std::bit_cast<std::uint64_t>(b); }
-bool same(const Vec3& a, const Vec3& b) { return same(a.x, b.x) && same(a.y, b.y) && same(a.z, b.z); }
+bool same(double a, double b) {
+    return std::bit_cast<std::uint64_t>(a) == std::bit_cast<std::uint64_t>(b);
+}
+bool same(const Vec3& a, const Vec3& b) {
+    return same(a.x, b.x) && same(a.y, b.y) && same(a.z, b.z);
+}
 
 std::vector<Contact> random_contacts(std::size_t count) {
     std::mt19937_64 rng(20261213);
@@ -142,7 +146,9 @@ void check(void (*kernel)(sdem::FrictionalBatch&, double)) {
 
 // The build evaluate_frictional_batch takes for the instruction set (base: baseline x86-64).
 using FrictionalBatchBuild = EveryIsa;
-TEST_P(FrictionalBatchBuild, EqualsTheScalarLawsToTheBit) { check(sdem::evaluate_frictional_batch); }
+TEST_P(FrictionalBatchBuild, EqualsTheScalarLawsToTheBit) {
+    check(sdem::evaluate_frictional_batch);
+}
 INSTANTIATE_TEST_SUITE_P(Isa, FrictionalBatchBuild, ::testing::ValuesIn(sdem::simd::kIsas), isa_test_name);
 
 // The vector sweep (engine/frictional_sweep.hpp) over a run of pairs whose count is not a multiple
@@ -160,8 +166,10 @@ TEST(FrictionalSweep, EqualsTheScalarPathPairByPair) {
     auto vec = [&](double s) { return Vec3{s * sym(rng), s * sym(rng), s * sym(rng)}; };
     const std::size_t m = 2 * sdem::FrictionalBatch::kSize * 3 + 13, owners = m / 3 + 1, n = owners + m;
     const std::uint32_t late_from = static_cast<std::uint32_t>(owners + m - m / 5);
-    const sdem::PairParameters params[4] = {
-        {1.0e11, 4.0e10, 0.3, 0.2}, {1.5e11, 5.0e10, 0.5, 0.1}, {1.5e11, 5.0e10, 0.5, 0.1}, {2.0e11, 7.0e10, 0.0, 0.0}};
+    const sdem::PairParameters params[4] = {{1.0e11, 4.0e10, 0.3, 0.2},
+                                            {1.5e11, 5.0e10, 0.5, 0.1},
+                                            {1.5e11, 5.0e10, 0.5, 0.1},
+                                            {2.0e11, 7.0e10, 0.0, 0.0}};
     Vec3 shift[sdem::kPeriodicImages] = {{}, {4e-4, 0.0, 0.0}, {0.0, -4e-4, 0.0}};
     std::vector<Vec3> x(n), v(n), w(n);
     std::vector<double> radius(n), inv_mass(n);
@@ -184,7 +192,8 @@ TEST(FrictionalSweep, EqualsTheScalarPathPairByPair) {
         partner[k] = j;
         image[k] = static_cast<std::uint8_t>(k % 5 == 0 ? 1 + k % 2 : 0);
         // Overlapping (most), just apart or far apart (a candidate of the skin).
-        const double gap = k % 4 == 3 ? (k % 8 == 3 ? 1e-8 : 1e-6) : -(radius[i] + radius[j]) * 1e-3 * unit(rng);
+        const double gap =
+            k % 4 == 3 ? (k % 8 == 3 ? 1e-8 : 1e-6) : -(radius[i] + radius[j]) * 1e-3 * unit(rng);
         Vec3 dir = vec(1.0);
         dir = (1.0 / sdem::norm(dir)) * dir;
         x[j] = x[i] + (radius[i] + radius[j] + gap) * dir - shift[image[k]];
@@ -212,8 +221,9 @@ TEST(FrictionalSweep, EqualsTheScalarPathPairByPair) {
         if (!touch) continue;
         ++touches;
         fresh += !had;
-        const Contact c{d, v[j] - v[i], w[i], w[j], had ? tangential[k] : Vec3{}, radius[i], radius[j], inv_mass[i],
-                        inv_mass[j], params[material[i] * 2 + material[j]]};
+        const Contact c{
+            d,         v[j] - v[i], w[i],        w[j],        had ? tangential[k] : Vec3{},
+            radius[i], radius[j],   inv_mass[i], inv_mass[j], params[material[i] * 2 + material[j]]};
         const Result r = scalar(c, dt);
         tangential_ref[k] = r.h;
         force_ref[k] = r.f;
@@ -232,7 +242,8 @@ TEST(FrictionalSweep, EqualsTheScalarPathPairByPair) {
     ASSERT_GT(late, 10);
 
     std::vector<sdem::KinematicRow> kin(n);
-    for (std::size_t i = 0; i < n; ++i) kin[i] = sdem::kinematic_row(x[i], radius[i], v[i], inv_mass[i], w[i]);
+    for (std::size_t i = 0; i < n; ++i)
+        kin[i] = sdem::kinematic_row(x[i], radius[i], v[i], inv_mass[i], w[i]);
     // With store_forces, every slot as the scalar path leaves it; without, the force and normal
     // elastic force slots as they were, but for the late pairs' forces (pass 2 adds them).
     for (const bool store_forces : {true, false}) {
@@ -240,11 +251,21 @@ TEST(FrictionalSweep, EqualsTheScalarPathPairByPair) {
         std::vector<Vec3> tangential_out = tangential, force_out = force, torque_late_out = torque_late;
         std::vector<double> elastic_out = elastic;
         std::vector<sdem::ForceRow> sums_out = sums;
-        const sdem::FrictionalSweep sweep{kin.data(),          material.data(),        params,
-                                          2,                   false,                  owner.data(),
-                                          partner.data(),      image.data(),           shift,
-                                          touching_out.data(), tangential_out.data(),  force_out.data(),
-                                          elastic_out.data(),  store_forces,           sums_out.data(),
+        const sdem::FrictionalSweep sweep{kin.data(),
+                                          material.data(),
+                                          params,
+                                          2,
+                                          false,
+                                          owner.data(),
+                                          partner.data(),
+                                          image.data(),
+                                          shift,
+                                          touching_out.data(),
+                                          tangential_out.data(),
+                                          force_out.data(),
+                                          elastic_out.data(),
+                                          store_forces,
+                                          sums_out.data(),
                                           torque_late_out.data()};
         sdem::FrictionalBatch batch;
         sdem::sweep_frictional_pairs(sweep, batch, 0, static_cast<std::uint32_t>(m), late_from, dt);

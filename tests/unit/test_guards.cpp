@@ -40,17 +40,19 @@ std::map<std::string, std::string> last_row_of(const std::filesystem::path& dir,
 // the limit, naming the two particles, and keeps the checkpoint of t = 0.
 TEST(PlausibilityGuard, PressureTypedInPaForMpaFailsNamingTheOverlappingParticles) {
     support::TestDir dir("plaus");
-    const auto r = cmd::sinterdem("run " + kDie + " --out " + (dir / "run").string() +
-                                  " --threads 1 --set stage.loading.duration=0.2 --set stage.holding.duration=0.005"
-                                  " --set stage.unloading.duration=0.005 --set stage.relaxation.duration=0.005"
-                                  " --set 'stage.loading.walls.punch.pressure=[0.0, 30e9]'"
-                                  " --set stage.holding.walls.punch.pressure=30e9"
-                                  " --set 'stage.unloading.walls.punch.pressure=[30e9, 0.0]'");
+    const auto r =
+        cmd::sinterdem("run " + kDie + " --out " + (dir / "run").string() +
+                       " --threads 1 --set stage.loading.duration=0.2 --set stage.holding.duration=0.005"
+                       " --set stage.unloading.duration=0.005 --set stage.relaxation.duration=0.005"
+                       " --set 'stage.loading.walls.punch.pressure=[0.0, 30e9]'"
+                       " --set stage.holding.walls.punch.pressure=30e9"
+                       " --set 'stage.unloading.walls.punch.pressure=[30e9, 0.0]'");
     EXPECT_EQ(r.code, 1) << r.output;
     EXPECT_NE(r.output.find("implausible state at t = "), std::string::npos) << r.output;
     EXPECT_NE(r.output.find("of the smaller radius (limit 0.75"), std::string::npos) << r.output;
     EXPECT_NE(r.output.find("particles "), std::string::npos) << r.output;
-    EXPECT_NE(r.output.find("the checkpoint of the last good state (t = 0 s, step 0) is kept"), std::string::npos)
+    EXPECT_NE(r.output.find("the checkpoint of the last good state (t = 0 s, step 0) is kept"),
+              std::string::npos)
         << r.output;
     EXPECT_TRUE(std::filesystem::exists(dir / "run" / "checkpoint" / "checkpoint.bin"));
     const auto j = summary(dir / "run");
@@ -63,11 +65,12 @@ TEST(PlausibilityGuard, PressureTypedInPaForMpaFailsNamingTheOverlappingParticle
 // punch far above its target, instead of reporting a density above 1 as a success.
 TEST(PlausibilityGuard, ShrinkingDieFailsInsteadOfADensityAboveOne) {
     support::TestDir dir("plaus");
-    const auto r = cmd::sinterdem("run " + kDie + " --out " + (dir / "run").string() +
-                                  " --threads 1 --set stage.loading.duration=0.2 --set stage.holding.duration=0.1"
-                                  " --set 'stage.holding.temperature=[293.0, 1293.0]'"
-                                  " --set stage.unloading.duration=0.005 --set stage.relaxation.duration=0.005"
-                                  " --set wall.die.thermal_expansion=-5e-4");
+    const auto r =
+        cmd::sinterdem("run " + kDie + " --out " + (dir / "run").string() +
+                       " --threads 1 --set stage.loading.duration=0.2 --set stage.holding.duration=0.1"
+                       " --set 'stage.holding.temperature=[293.0, 1293.0]'"
+                       " --set stage.unloading.duration=0.005 --set stage.relaxation.duration=0.005"
+                       " --set wall.die.thermal_expansion=-5e-4");
     EXPECT_EQ(r.code, 1) << r.output;
     EXPECT_NE(r.output.find("wall 'punch' ends stage 'holding' at "), std::string::npos) << r.output;
     EXPECT_EQ(summary(dir / "run")["status"], "failed");
@@ -144,8 +147,9 @@ TEST(ServoTarget, WallFarOffItsTargetAtAStageEndFailsNamingTheWall) {
 // powder, so both runs end off their target (exit 1), which does not matter here.
 TEST(ServoTarget, WallSpeedDoesNotDependOnTheTimeStep) {
     support::TestDir dir("plaus");
-    const std::string shortened = " --threads 1 --set stage.loading.duration=0.05 --set stage.holding.duration=0.001"
-                                  " --set stage.unloading.duration=0.001 --set stage.relaxation.duration=0.001";
+    const std::string shortened =
+        " --threads 1 --set stage.loading.duration=0.05 --set stage.holding.duration=0.001"
+        " --set stage.unloading.duration=0.001 --set stage.relaxation.duration=0.001";
     cmd::sinterdem("run " + kDie + " --out " + (dir / "auto").string() + shortened);
     const double dt = summary(dir / "auto")["time_step_max"].get<double>();
     cmd::sinterdem("run " + kDie + " --out " + (dir / "given").string() + shortened +
@@ -155,8 +159,8 @@ TEST(ServoTarget, WallSpeedDoesNotDependOnTheTimeStep) {
     const double zb = std::stod(last_row_of(dir / "given", "loading").at("punch_position"));
     ASSERT_LT(za, z0 - 1e-5) << "the punch must have moved";
     // Within 1 %: the servo's time follows the contacts, evaluated every 100 steps of each run.
-    EXPECT_NEAR((z0 - zb) / (z0 - za), 1.0, 1e-2) << "travel " << z0 - za << " m with the automatic step, " << z0 - zb
-                                                   << " m with a quarter of it";
+    EXPECT_NEAR((z0 - zb) / (z0 - za), 1.0, 1e-2)
+        << "travel " << z0 - za << " m with the automatic step, " << z0 - zb << " m with a quarter of it";
 }
 
 // A die servo whose target ramps up while the die is far from its only particle (heavily
@@ -198,13 +202,11 @@ TEST(ServoTarget, WallTargetsNameTheWallOffItsTarget) {
 // stability limit; the automatic step of the same case is below it.
 TEST(DampedStep, GivenStepAboveTheDampedBoundIsRefused) {
     support::TestDir dir("plaus");
-    {
-        std::ofstream(dir / "p.csv") << "id,material,x,y,z,radius\n1,m,0,0,0.999e-3,1e-3\n";
-    }
-    const std::string head = "[simulation]\ntime_step = \"auto\"\n" + casetext::material("m", "7800.0", "2e11", "0.3") +
-                             casetext::interaction("m", "m", "0.3", "damping_ratio = 3.0") +
-                             casetext::particle_file("p.csv") + casetext::floor_plane("m") +
-                             "[[stage]]\nname = \"rest\"\nduration = 1e-4\n";
+    { std::ofstream(dir / "p.csv") << "id,material,x,y,z,radius\n1,m,0,0,0.999e-3,1e-3\n"; }
+    const std::string head =
+        "[simulation]\ntime_step = \"auto\"\n" + casetext::material("m", "7800.0", "2e11", "0.3") +
+        casetext::interaction("m", "m", "0.3", "damping_ratio = 3.0") + casetext::particle_file("p.csv") +
+        casetext::floor_plane("m") + "[[stage]]\nname = \"rest\"\nduration = 1e-4\n";
     std::ofstream(dir / "case.toml") << head;
     const sdem::Case c = sdem::read_case((dir / "case.toml").string());
     const sdem::Simulation sim(c);
@@ -216,7 +218,8 @@ TEST(DampedStep, GivenStepAboveTheDampedBoundIsRefused) {
                                   " --set simulation.time_step=" + std::to_string(dt));
     EXPECT_EQ(r.code, 1) << r.output;
     EXPECT_NE(r.output.find("exceeds the stability limit"), std::string::npos) << r.output;
-    const auto a = cmd::sinterdem("run " + (dir / "case.toml").string() + " --out " + (dir / "auto").string());
+    const auto a =
+        cmd::sinterdem("run " + (dir / "case.toml").string() + " --out " + (dir / "auto").string());
     EXPECT_EQ(a.code, 0) << a.output;
 }
 

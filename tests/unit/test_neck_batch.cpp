@@ -37,8 +37,8 @@ struct Result {
 
 Result scalar(const Neck& c, double dt) {
     const sdem::PairKinematics g =
-        sdem::pair_kinematics(c.d.x, c.d.y, c.d.z, sdem::norm2(c.d), c.ri, c.rj, c.dv.x, c.dv.y, c.dv.z, c.wi.x,
-                              c.wi.y, c.wi.z, c.wj.x, c.wj.y, c.wj.z, c.inv_mi, c.inv_mj);
+        sdem::pair_kinematics(c.d.x, c.d.y, c.d.z, sdem::norm2(c.d), c.ri, c.rj, c.dv.x, c.dv.y, c.dv.z,
+                              c.wi.x, c.wi.y, c.wi.z, c.wj.x, c.wj.y, c.wj.z, c.inv_mi, c.inv_mj);
     const Vec3 nrm{g.nx, g.ny, g.nz};
     Result r;
     r.h = c.h;
@@ -46,10 +46,10 @@ Result scalar(const Neck& c, double dt) {
     r.neck_radius = c.neck_radius;
     r.equilibrium = c.equilibrium;
     sdem::rotate_history_into_plane(r.h, nrm);
-    sdem::carry_shear_history(c.from_frictional ? sdem::kFrictional : sdem::kNeck, sdem::kNeck, c.touched != 0,
-                              c.pp.g_star, g.r_star, g.overlap, r.h);
-    const sdem::ContactForce f = sdem::NeckLaw::evaluate({c.pp, c.cfg, c.constants}, g, dt,
-                                                         {r.h, r.viscous_overlap, r.neck_radius, r.equilibrium});
+    sdem::carry_shear_history(c.from_frictional ? sdem::kFrictional : sdem::kNeck, sdem::kNeck,
+                              c.touched != 0, c.pp.g_star, g.r_star, g.overlap, r.h);
+    const sdem::ContactForce f = sdem::NeckLaw::evaluate(
+        {c.pp, c.cfg, c.constants}, g, dt, {r.h, r.viscous_overlap, r.neck_radius, r.equilibrium});
     const Vec3 nxf = cross(nrm, f.tangential);
     r.f = f.tangential - f.normal_total * nrm;
     r.ti = g.di * nxf;
@@ -59,8 +59,12 @@ Result scalar(const Neck& c, double dt) {
     return r;
 }
 
-bool same(double a, double b) { return std::bit_cast<std::uint64_t>(a) == std::bit_cast<std::uint64_t>(b); }
-bool same(const Vec3& a, const Vec3& b) { return same(a.x, b.x) && same(a.y, b.y) && same(a.z, b.z); }
+bool same(double a, double b) {
+    return std::bit_cast<std::uint64_t>(a) == std::bit_cast<std::uint64_t>(b);
+}
+bool same(const Vec3& a, const Vec3& b) {
+    return same(a.x, b.x) && same(a.y, b.y) && same(a.z, b.z);
+}
 
 std::vector<Neck> random_necks(std::size_t count) {
     std::mt19937_64 rng(20261226);
@@ -130,7 +134,8 @@ TEST(NeckBatch, EqualsTheScalarNeckLawToTheBit) {
                 b.wjx[l] = c.wj.x, b.wjy[l] = c.wj.y, b.wjz[l] = c.wj.z;
                 b.inv_mi[l] = c.inv_mi, b.inv_mj[l] = c.inv_mj;
                 b.e_star[l] = c.pp.e_star, b.g_star[l] = c.pp.g_star, b.damping_ratio[l] = c.pp.damping_ratio;
-                b.sin_half[l] = c.constants.sin_half, b.one_minus_cos_half[l] = c.constants.one_minus_cos_half;
+                b.sin_half[l] = c.constants.sin_half,
+                b.one_minus_cos_half[l] = c.constants.one_minus_cos_half;
                 b.pi_gamma[l] = c.constants.pi_gamma, b.viscosity_factor[l] = c.constants.viscosity_factor;
                 using Radius = sdem::SinteringParameters::DrivingForceRadius;
                 b.r_bar_min[l] = c.cfg.driving_force_radius == Radius::Min ? 1.0 : 0.0;

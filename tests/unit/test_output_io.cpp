@@ -319,7 +319,8 @@ TEST(RunFolder, OneProcessAtATimeHoldsAFolder) {
                 RunFolder::prepare(dir, force, resume);
                 FAIL() << "a held folder was claimed again";
             } catch (const InputError& e) {
-                EXPECT_NE(std::string(e.what()).find(dir.string() + " is in use"), std::string::npos) << e.what();
+                EXPECT_NE(std::string(e.what()).find(dir.string() + " is in use"), std::string::npos)
+                    << e.what();
             }
         }
         EXPECT_FALSE(FolderLock::try_lock(dir).has_value());
@@ -347,7 +348,8 @@ TEST(RunFolder, TheRunsInputsAreNeverReplacedNorDeleted) {
             RunFolder::prepare(dir, true, false, {{"the particle file", dir / name}});
             FAIL() << name;
         } catch (const InputError& e) {
-            EXPECT_NE(std::string(e.what()).find("the particle file " + (dir / name).string()), std::string::npos)
+            EXPECT_NE(std::string(e.what()).find("the particle file " + (dir / name).string()),
+                      std::string::npos)
                 << e.what();
         }
     }
@@ -355,8 +357,9 @@ TEST(RunFolder, TheRunsInputsAreNeverReplacedNorDeleted) {
     EXPECT_EQ(read_text(dir / "mine/p.csv"), "p");
     // A path through a symbolic link is the same file.
     fs::create_directory_symlink(dir, tmp.path() / "link");
-    EXPECT_THROW(RunFolder::prepare(dir, true, false, {{"the case file", tmp.path() / "link" / "specimen.csv"}}),
-                 InputError);
+    EXPECT_THROW(
+        RunFolder::prepare(dir, true, false, {{"the case file", tmp.path() / "link" / "specimen.csv"}}),
+        InputError);
     // --resume writes over no input; an unlisted file of the user's is no concern of --force.
     EXPECT_NO_THROW(RunFolder::prepare(dir, false, true, {{"the particle file", dir / "specimen.csv"}}));
     EXPECT_NO_THROW(RunFolder::prepare(dir, true, false, {{"the particle file", dir / "user.csv"}}));

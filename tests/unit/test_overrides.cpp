@@ -18,11 +18,12 @@ namespace {
 
 namespace fs = std::filesystem;
 
-const std::string kCase = "[simulation]\ntime_step = 1e-6\n\n" + casetext::niAl() + casetext::rigid_steel() +
-                          casetext::interaction("NiAl", "NiAl") + casetext::interaction("NiAl", "steel", "0.1") +
-                          casetext::particle_file("p.csv") + casetext::floor_plane() +
-                          casetext::plane("punch", "[0.0, 0.0, 1e-3]", "[0.0, 0.0, -1.0]", "steel", "area = 1e-6\n") +
-                          R"toml([[stage]]
+const std::string kCase =
+    "[simulation]\ntime_step = 1e-6\n\n" + casetext::niAl() + casetext::rigid_steel() +
+    casetext::interaction("NiAl", "NiAl") + casetext::interaction("NiAl", "steel", "0.1") +
+    casetext::particle_file("p.csv") + casetext::floor_plane() +
+    casetext::plane("punch", "[0.0, 0.0, 1e-3]", "[0.0, 0.0, -1.0]", "steel", "area = 1e-6\n") +
+    R"toml([[stage]]
 name = "loading"
 duration = 1.0
 walls.punch = { pressure = [0.0, 30e6] }
@@ -34,9 +35,10 @@ temperature = 1673.0
 )toml";
 
 class Overrides : public ::testing::Test {
-protected:
+  protected:
     void SetUp() override {
-        std::ofstream(dir_ / "p.csv") << "id,material,x,y,z,radius\n1,NiAl,0,0,2e-4,1e-4\n2,NiAl,3e-4,0,2e-4,1e-4\n";
+        std::ofstream(dir_ / "p.csv")
+            << "id,material,x,y,z,radius\n1,NiAl,0,0,2e-4,1e-4\n2,NiAl,3e-4,0,2e-4,1e-4\n";
     }
 
     Case parse(const std::vector<std::string>& sets, const std::string& text = kCase) {
@@ -55,7 +57,9 @@ protected:
     support::TestDir dir_{"sinterdem_overrides"};
 };
 
-bool has(const std::string& text, const std::string& part) { return text.find(part) != std::string::npos; }
+bool has(const std::string& text, const std::string& part) {
+    return text.find(part) != std::string::npos;
+}
 
 TEST_F(Overrides, NoOverridesIsThePlainReader) {
     const Case a = parse({});
@@ -88,8 +92,8 @@ TEST_F(Overrides, ArraysOfTablesByNameOrIndex) {
 }
 
 TEST_F(Overrides, ArrayAndTableValues) {
-    const Case c = parse({"stage.loading.walls.punch.pressure=[0.0, 20e6]", "stage.sintering.temperature=[1673, 1573]",
-                          "simulation.gravity=[0, 0, -9.81]"});
+    const Case c = parse({"stage.loading.walls.punch.pressure=[0.0, 20e6]",
+                          "stage.sintering.temperature=[1673, 1573]", "simulation.gravity=[0, 0, -9.81]"});
     const WallControl& w = c.stages[0].walls.at("punch");
     EXPECT_EQ(w.mode, WallControl::Mode::Pressure);
     EXPECT_EQ(w.pressure_start, 0.0);
@@ -113,7 +117,8 @@ TEST_F(Overrides, MissingTablesAreCreated) {
 }
 
 TEST_F(Overrides, BareWordsAreStrings) {
-    const Case c = parse({"simulation.time_step=auto", "output.snapshots=none", "simulation.mass_scaling=\"auto\""});
+    const Case c =
+        parse({"simulation.time_step=auto", "output.snapshots=none", "simulation.mass_scaling=\"auto\""});
     EXPECT_FALSE(c.simulation.time_step.has_value());
     EXPECT_FALSE(c.simulation.mass_scaling.has_value());
     EXPECT_FALSE(c.output.snapshots);
@@ -143,8 +148,8 @@ material = "NiAl"
 size = { distribution = "lognormal", median_diameter = 10e-6, sigma_ln = 0.3, min_diameter = 5e-6, max_diameter = 20e-6 }
 )toml");
     text = "[domain]\nmin = [0.0, 0.0, 0.0]\nmax = [1e-4, 1e-4, 1e-4]\n" + text;
-    const Case c = parse({"particles.generate.phase.NiAl.size.median_diameter=12e-6", "particles.generate.count=30"},
-                         text);
+    const Case c = parse(
+        {"particles.generate.phase.NiAl.size.median_diameter=12e-6", "particles.generate.count=30"}, text);
     EXPECT_EQ(c.particles.generate->phases.at(0).size.median_diameter, 12e-6);
     EXPECT_EQ(c.particles.generate->count, 30);
 }
@@ -187,7 +192,8 @@ TEST_F(Overrides, BadValuesNameTheOptionAndWhatWasExpected) {
     EXPECT_TRUE(has(e, "not valid TOML") && has(e, "expected a TOML value")) << e;
     // Non-ASCII only inside strings, as in the file.
     e = error({"material.NiAl.density=5é"});
-    EXPECT_TRUE(has(e, "--set material.NiAl.density=5é: the value is not valid TOML (the character U+00E9")) << e;
+    EXPECT_TRUE(has(e, "--set material.NiAl.density=5é: the value is not valid TOML (the character U+00E9"))
+        << e;
     EXPECT_EQ(parse({"stage.loading.name=\"lädt\""}).stages[0].name, "lädt");
     e = error({"material.NiAl.density=3\"é\""});  // a value, not a key: the quote opens no string
     EXPECT_TRUE(has(e, "the character U+00E9")) << e;

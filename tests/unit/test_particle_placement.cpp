@@ -60,7 +60,8 @@ std::pair<int, int> worst_pair(const Case& c) {
     std::pair<int, int> best{-1, -1};
     for (std::size_t j = 0; j < r.size(); ++j)
         for (std::size_t i = 0; i < j; ++i) {
-            const double overlap = r[i].radius + r[j].radius - norm(min_image(r[j].position - r[i].position, c));
+            const double overlap =
+                r[i].radius + r[j].radius - norm(min_image(r[j].position - r[i].position, c));
             if (overlap > kMaxInitialOverlap * std::min(r[i].radius, r[j].radius)) {
                 if (best.first < 0) best = {static_cast<int>(j), static_cast<int>(i)};
                 break;  // later j cannot come first; smaller i already found
@@ -71,18 +72,26 @@ std::pair<int, int> worst_pair(const Case& c) {
 
 TEST(ParticlePlacement, PairOverlapThreshold) {
     // Two spheres of 1e-5 m: overlap 0.4 r is accepted, 0.6 r is not.
-    EXPECT_EQ(placement_error(particles_case({particle(0, {0, 0, 0}, 1e-5), particle(1, {1.6e-5, 0, 0}, 1e-5)})), "");
+    EXPECT_EQ(
+        placement_error(particles_case({particle(0, {0, 0, 0}, 1e-5), particle(1, {1.6e-5, 0, 0}, 1e-5)})),
+        "");
     const std::string e =
         placement_error(particles_case({particle(0, {0, 0, 0}, 1e-5), particle(1, {1.4e-5, 0, 0}, 1e-5)}));
-    EXPECT_EQ(e.rfind("p.csv:3: particle 1 overlaps particle 0 (line 2) by 6e-06 m, 0.6 of the smaller radius", 0), 0u)
+    EXPECT_EQ(
+        e.rfind("p.csv:3: particle 1 overlaps particle 0 (line 2) by 6e-06 m, 0.6 of the smaller radius", 0),
+        0u)
         << e;
     EXPECT_NE(e.find("at most 0.5 of the smaller radius"), std::string::npos) << e;
     // A small sphere against a large one: measured against the smaller radius.
-    EXPECT_EQ(placement_error(particles_case({particle(0, {0, 0, 0}, 1e-4), particle(1, {1.06e-4, 0, 0}, 1e-5)})), "");
-    EXPECT_NE(placement_error(particles_case({particle(0, {0, 0, 0}, 1e-4), particle(1, {1.04e-4, 0, 0}, 1e-5)})), "");
+    EXPECT_EQ(
+        placement_error(particles_case({particle(0, {0, 0, 0}, 1e-4), particle(1, {1.06e-4, 0, 0}, 1e-5)})),
+        "");
+    EXPECT_NE(
+        placement_error(particles_case({particle(0, {0, 0, 0}, 1e-4), particle(1, {1.04e-4, 0, 0}, 1e-5)})),
+        "");
     // A repeated row under another id.
-    EXPECT_NE(placement_error(particles_case({particle(0, {1, 2, 3}, 1e-5), particle(1, {1, 2, 3}, 1e-5)})).find(
-                  "particle 1 overlaps particle 0"),
+    EXPECT_NE(placement_error(particles_case({particle(0, {1, 2, 3}, 1e-5), particle(1, {1, 2, 3}, 1e-5)}))
+                  .find("particle 1 overlaps particle 0"),
               std::string::npos);
 }
 
@@ -103,8 +112,11 @@ TEST(ParticlePlacement, Walls) {
     Case behind = c;
     behind.particles.records[1].position.z = -1e-6;
     std::string e = placement_error(behind);
-    EXPECT_EQ(e.rfind("p.csv:3: particle 1 at [5e-05, 0, -1e-06] lies outside the plane wall 'floor' (case.toml:30)", 0),
-              0u)
+    EXPECT_EQ(
+        e.rfind(
+            "p.csv:3: particle 1 at [5e-05, 0, -1e-06] lies outside the plane wall 'floor' (case.toml:30)",
+            0),
+        0u)
         << e;
     Case outside = c;
     outside.particles.records[0].position.y = 1.01e-4;
@@ -127,14 +139,16 @@ TEST(ParticlePlacement, Walls) {
 }
 
 TEST(ParticlePlacement, PeriodicBox) {
-    Case c = particles_case({particle(0, {0.5e-5, 5e-4, 5e-4}, 1e-5), particle(1, {1e-3 - 0.5e-5, 5e-4, 5e-4}, 1e-5)});
+    Case c = particles_case(
+        {particle(0, {0.5e-5, 5e-4, 5e-4}, 1e-5), particle(1, {1e-3 - 0.5e-5, 5e-4, 5e-4}, 1e-5)});
     c.domain.present = true;
     c.domain.min = {0, 0, 0};
     c.domain.max = {1e-3, 1e-3, 1e-3};
     c.key_lines["domain.max"] = 12;
     EXPECT_EQ(placement_error(c), "");  // not periodic: 1e-3 m apart
     c.domain.periodic = {true, false, false};
-    EXPECT_NE(placement_error(c).find("particle 1 overlaps particle 0 (line 2) by 1e-05 m"), std::string::npos);
+    EXPECT_NE(placement_error(c).find("particle 1 overlaps particle 0 (line 2) by 1e-05 m"),
+              std::string::npos);
     // Positions outside the box are wrapped first.
     c.particles.records[1].position.x = -0.5e-5 - 2e-3;
     EXPECT_NE(placement_error(c).find("particle 1 overlaps particle 0"), std::string::npos);
@@ -165,13 +179,13 @@ TEST(ParticlePlacement, GridAgreesWithBruteForce) {
             const double radius = 2e-6 * std::pow(20.0, std::pow(u(rng), 3.0));  // mostly small
             const Vec3 x{edge * u(rng), edge * u(rng), edge * u(rng)};
             bool clear = true;
-            for (const auto& p : r)
-                clear = clear && norm(min_image(x - p.position, c)) > p.radius + radius;
+            for (const auto& p : r) clear = clear && norm(min_image(x - p.position, c)) > p.radius + radius;
             if (clear) r.push_back(particle(static_cast<std::int64_t>(r.size()), x, radius));
         }
         // Move a random particle next to another with overlap f of the smaller radius.
         const double f = std::vector<double>{0.2, 0.45, 0.55, 0.9, 1.7}[static_cast<std::size_t>(trial) % 5];
-        const std::size_t a = static_cast<std::size_t>(u(rng) * 300), b = (a + 1 + static_cast<std::size_t>(u(rng) * 299)) % 300;
+        const std::size_t a = static_cast<std::size_t>(u(rng) * 300),
+                          b = (a + 1 + static_cast<std::size_t>(u(rng) * 299)) % 300;
         const double gap = r[a].radius + r[b].radius - f * std::min(r[a].radius, r[b].radius);
         const double phi = 2 * 3.14159265358979 * u(rng), ct = 2 * u(rng) - 1, st = std::sqrt(1 - ct * ct);
         r[b].position = r[a].position + gap * Vec3{st * std::cos(phi), st * std::sin(phi), ct};
@@ -183,8 +197,8 @@ TEST(ParticlePlacement, GridAgreesWithBruteForce) {
             EXPECT_EQ(e, "");
             ++accepted;
         } else {
-            EXPECT_EQ(e.rfind(fmt::format("p.csv:{}: particle {} overlaps particle {} (line {})", late + 2, late, early,
-                                          early + 2),
+            EXPECT_EQ(e.rfind(fmt::format("p.csv:{}: particle {} overlaps particle {} (line {})", late + 2,
+                                          late, early, early + 2),
                               0),
                       0u)
                 << e;

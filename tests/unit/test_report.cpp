@@ -22,7 +22,7 @@ namespace {
 namespace fs = std::filesystem;
 
 class ReportCli : public ::testing::Test {
-protected:
+  protected:
     void SetUp() override {
         dir_ = fs::temp_directory_path() / ("sinterdem_report_" + std::to_string(::getpid()) + "_" +
                                             ::testing::UnitTest::GetInstance()->current_test_info()->name());
@@ -35,7 +35,8 @@ protected:
     fs::path tiny_case() {
         std::ofstream(dir_ / "p.csv") << "id,material,x,y,z,radius\n1,m,0,0,1e-3,1e-3\n2,m,3e-3,0,1e-3,1e-3\n"
                                          "3,m,1.5e-3,0,2.9e-3,1e-3\n";
-        std::ofstream(dir_ / "case.toml") << cmd::floor_case_head("gravity = [0.0, 0.0, -9.81]\n") + R"([[stage]]
+        std::ofstream(dir_ / "case.toml")
+            << cmd::floor_case_head("gravity = [0.0, 0.0, -9.81]\n") + R"([[stage]]
 name = "loading"
 duration = 5e-5
 [[stage]]
@@ -49,7 +50,8 @@ history_every = 1e-5
 
     fs::path run_tiny() {
         const fs::path out = dir_ / "out";
-        const cmd::Result r = cmd::sinterdem("run " + tiny_case().string() + " --out " + out.string() + " --quiet");
+        const cmd::Result r =
+            cmd::sinterdem("run " + tiny_case().string() + " --out " + out.string() + " --quiet");
         EXPECT_EQ(r.code, 0) << r.output;
         return out;
     }
@@ -72,17 +74,19 @@ TEST_F(ReportCli, WritesReportAndPlots) {
     const cmd::Result r = cmd::sinterdem("report " + out.string());
     ASSERT_EQ(r.code, 0) << r.output;
 
-    for (const char* png : {"density_temperature.png", "macro_stress_xx.png", "macro_stress_yy.png",
-                            "macro_stress_zz.png", "macro_stress_total.png", "particle_hydrostatic_loading.png",
-                            "particle_hydrostatic_unloading.png", "particles_3d_unloading.png"})
+    for (const char* png :
+         {"density_temperature.png", "macro_stress_xx.png", "macro_stress_yy.png", "macro_stress_zz.png",
+          "macro_stress_total.png", "particle_hydrostatic_loading.png", "particle_hydrostatic_unloading.png",
+          "particles_3d_unloading.png"})
         EXPECT_TRUE(is_png(out / "plots" / png)) << png;
     EXPECT_TRUE(fs::exists(out / "plots" / "mine.txt"));  // never deletes what it did not write
     for (const auto& e : fs::directory_iterator(out / "plots"))
         EXPECT_NE(e.path().filename().string().front(), '.') << "temporary file left: " << e.path();
 
     const std::string md = cmd::read_text(out / "report.md");
-    for (const char* part : {"## Run", "| steps |", "| mass scaling |", "| status | finished |", "Table 2", "Table 3",
-                             "Table 4", "plots/density_temperature.png", "plots/macro_stress_zz.png"})
+    for (const char* part :
+         {"## Run", "| steps |", "| mass scaling |", "| status | finished |", "Table 2", "Table 3", "Table 4",
+          "plots/density_temperature.png", "plots/macro_stress_zz.png"})
         EXPECT_NE(md.find(part), std::string::npos) << part << "\n" << md;
     // The case has no sintering stage and no Al2O3: dashes, each with its reason.
     EXPECT_NE(md.find("the case has no stage named 'sintering'"), std::string::npos) << md;
@@ -90,9 +94,12 @@ TEST_F(ReportCli, WritesReportAndPlots) {
     EXPECT_NE(md.find("-1861.6"), std::string::npos);  // the paper's values stand beside ours
     EXPECT_NE(md.find("## Findings of the paper, checked"), std::string::npos) << md;
     // The report's files join the run's manifest, so that `run --force` takes them away with the run.
-    EXPECT_NE(cmd::read_text(out / ".sinterdem-run.json").find("plots/macro_stress_xx.png"), std::string::npos);
-    EXPECT_EQ(cmd::sinterdem("run " + (dir_ / "case.toml").string() + " --out " + out.string() + " --quiet --force").code,
-              0);
+    EXPECT_NE(cmd::read_text(out / ".sinterdem-run.json").find("plots/macro_stress_xx.png"),
+              std::string::npos);
+    EXPECT_EQ(
+        cmd::sinterdem("run " + (dir_ / "case.toml").string() + " --out " + out.string() + " --quiet --force")
+            .code,
+        0);
     EXPECT_FALSE(fs::exists(out / "report.md"));
     EXPECT_TRUE(fs::exists(out / "plots" / "mine.txt"));
 }
@@ -133,9 +140,9 @@ struct HistoryRow {
 const std::vector<HistoryRow>& hot_pressing_history() {
     static const std::vector<HistoryRow> rows = {
         {0, "loading", 0.62, {0, 0, 0, 0, 0, 0}, {0, 0, 0}, 0},
-        {10, "loading", 0.63, {-10, -10.5, -11, 0, 0, 0}, {0, 0, 0}, 0},         // 1: within 10 %
-        {15, "heating", 0.64, {-20, -21, -22, 0, 0, 0}, {0, 0, 0}, 0},           // 1: last row without necks
-        {20, "heating", 0.66, {-25, -20, -30, 0, 0, 0}, {0.5, 0.5, 0.5}, 5},      // anisotropic, but has necks
+        {10, "loading", 0.63, {-10, -10.5, -11, 0, 0, 0}, {0, 0, 0}, 0},      // 1: within 10 %
+        {15, "heating", 0.64, {-20, -21, -22, 0, 0, 0}, {0, 0, 0}, 0},        // 1: last row without necks
+        {20, "heating", 0.66, {-25, -20, -30, 0, 0, 0}, {0.5, 0.5, 0.5}, 5},  // anisotropic, but has necks
         {30, "sintering", 0.93, {-16, -16.5, -29.6, 0, 0, 0}, {1.8, 1.8, 1.5}, 10},  // 2, 4 fail; 3, 7 hold
         {40, "cooling", 0.93, {-15, -15, -30, 0, 0, 0}, {0, 0, 0}, 10},
         {50, "unloading", 0.94, {0.01, 0.02, -0.03, 0, 0.2, 0}, {0, 0, 0}, 10},  // 5: xz 0.2 MPa fails
@@ -253,7 +260,8 @@ TEST_F(ReportCli, FindingsOfThePaperOnAConstructedRun) {
     EXPECT_NE(finding_row(md, 1).find("within 10 % of their mean"), std::string::npos) << md;
     EXPECT_NE(finding_row(md, 1).find("t = 15 s, stage 'heating'"), std::string::npos) << md;
     EXPECT_NE(finding_row(md, 2).find("p = 20 MPa (the punch pressure of stage 'sintering' in case.toml)"),
-              std::string::npos) << md;
+              std::string::npos)
+        << md;
     EXPECT_NE(finding_row(md, 2).find("σzz -29.6 MPa"), std::string::npos) << md;
     EXPECT_NE(finding_row(md, 3).find("mean 1.7 MPa"), std::string::npos) << md;
     EXPECT_NE(finding_row(md, 4).find("ratio 0.557"), std::string::npos) << md;
@@ -261,17 +269,22 @@ TEST_F(ReportCli, FindingsOfThePaperOnAConstructedRun) {
     EXPECT_NE(finding_row(md, 6).find("NiAl mean 22 MPa (5 particles)"), std::string::npos) << md;
     EXPECT_NE(finding_row(md, 7).find("relative density 0.93"), std::string::npos) << md;
     EXPECT_NE(finding_row(md, 8).find("end of sintering (PASS)"), std::string::npos) << md;
-    EXPECT_NE(finding_row(md, 8).find("end of the process ('unloading') (NOT MET): mean \\|σh\\| of the smallest "
-                                      "fifth (2 particles, r ≤ 2 µm) 50 MPa, of the largest fifth (r ≥ 9 µm) 47.5 MPa: "
-                                      "higher; largest \\|σh\\| 90 MPa at r = 10 µm"),
-              std::string::npos) << md;
+    EXPECT_NE(finding_row(md, 8).find(
+                  "end of the process ('unloading') (NOT MET): mean \\|σh\\| of the smallest "
+                  "fifth (2 particles, r ≤ 2 µm) 50 MPa, of the largest fifth (r ≥ 9 µm) 47.5 MPa: "
+                  "higher; largest \\|σh\\| 90 MPa at r = 10 µm"),
+              std::string::npos)
+        << md;
     EXPECT_NE(finding_row(md, 8).find("not in the smaller half"), std::string::npos) << md;
     // Each finding that is not met gets its explanation: finding 4 the neck shear viscosity values of the
     // run, the others a pointer to the study's explanation.
     EXPECT_EQ(count_of(md, "see docs/hot-pressing-study.md for why"), 3u) << md;
-    EXPECT_NE(md.find("- 4. At the end of sintering the radial stresses are much smaller than the axial: NOT MET — the "
-                      "neck shear viscosity η_t (`tangential_viscosity_ratio`: "),
-              std::string::npos) << md;
+    EXPECT_NE(
+        md.find(
+            "- 4. At the end of sintering the radial stresses are much smaller than the axial: NOT MET — the "
+            "neck shear viscosity η_t (`tangential_viscosity_ratio`: "),
+        std::string::npos)
+        << md;
 
     // The same run cut in stage 'heating', before any neck: only what has happened can be judged.
     const fs::path partial = dir_ / "hp_partial";
@@ -281,7 +294,8 @@ TEST_F(ReportCli, FindingsOfThePaperOnAConstructedRun) {
     ASSERT_EQ(cmd::sinterdem("report " + partial.string()).code, 0);
     const std::string pmd = cmd::read_text(partial / "report.md");
     EXPECT_EQ(verdict(pmd, 1), "PASS") << pmd;
-    for (int k = 2; k <= 8; ++k) EXPECT_EQ(verdict(pmd, k), "NOT AVAILABLE") << "finding " << k << "\n" << pmd;
+    for (int k = 2; k <= 8; ++k)
+        EXPECT_EQ(verdict(pmd, k), "NOT AVAILABLE") << "finding " << k << "\n" << pmd;
     EXPECT_NE(finding_row(pmd, 2).find("has not finished stage 'sintering'"), std::string::npos) << pmd;
     EXPECT_NE(finding_row(pmd, 7).find("first history row (PASS)"), std::string::npos) << pmd;
     EXPECT_EQ(count_of(pmd, "hot-pressing-study.md"), 0u) << pmd;
@@ -311,7 +325,8 @@ TEST_F(ReportCli, PercentilesNeckPopulationsAndViscousPoissonRatioOnAConstructed
     fs::create_directories(run);
     write_hot_pressing_case(run);
     write_history(run / "history.csv", hot_pressing_history().size());
-    write_particles(run / "snapshots" / "sintering", [](bool alumina, int r) { return alumina ? -200.0 / r : 10.0; });
+    write_particles(run / "snapshots" / "sintering",
+                    [](bool alumina, int r) { return alumina ? -200.0 / r : 10.0; });
     // Four necks at the end of sintering: two active (2 and 4 MPa sintering stress), one at equilibrium and
     // one bond (no sintering force).
     std::ofstream(run / "snapshots" / "sintering" / "necks.csv")
@@ -325,8 +340,10 @@ TEST_F(ReportCli, PercentilesNeckPopulationsAndViscousPoissonRatioOnAConstructed
     // Al2O3 at the end of sintering: -200/r for r = 1..5 um, sorted -200, -100, -66.7, -50, -40 MPa;
     // linear interpolation at h = 4 p: p01 = -200 + 0.04 * 100 = -196, p99 = -50 + 0.96 * 10 = -40.4.
     // (NiAl: five times 10 MPa.)
-    EXPECT_NE(md.find("| 1st percentile | 10 | — | -196.0 | — |", md.find("### Table 4")), std::string::npos) << md;
-    EXPECT_NE(md.find("| 99th percentile | 10 | — | -40.4 | — |", md.find("### Table 4")), std::string::npos) << md;
+    EXPECT_NE(md.find("| 1st percentile | 10 | — | -196.0 | — |", md.find("### Table 4")), std::string::npos)
+        << md;
+    EXPECT_NE(md.find("| 99th percentile | 10 | — | -40.4 | — |", md.find("### Table 4")), std::string::npos)
+        << md;
     // Table 3 (all particles, ten values: -200, -100, -66.7, -50, -40 and five 10): p01 at h = 0.09.
     EXPECT_NE(md.find("| 1st percentile | — | — | -191.0 | — |"), std::string::npos) << md;
 
@@ -334,28 +351,32 @@ TEST_F(ReportCli, PercentilesNeckPopulationsAndViscousPoissonRatioOnAConstructed
     const std::string mean = line_starting(md, "| sintering-driving stress: mean |");
     EXPECT_EQ(mean, "| sintering-driving stress: mean | 1.5 | 3 | ~2 |") << md;
     EXPECT_EQ(line_starting(md, "| viscoelastic stress: min / max |"),
-              "| viscoelastic stress: min / max | -500.0 / 300.0 | -20 / -10 | ±52000 |") << md;
+              "| viscoelastic stress: min / max | -500.0 / 300.0 | -20 / -10 | ±52000 |")
+        << md;
     EXPECT_NE(md.find("| sintering | all necks and bonds | 4 |"), std::string::npos) << md;
-    EXPECT_NE(md.find("| sintering | active necks (the paper's population) | 2 | -12 | -16 | -8 |"), std::string::npos)
+    EXPECT_NE(md.find("| sintering | active necks (the paper's population) | 2 | -12 | -16 | -8 |"),
+              std::string::npos)
         << md;
 
     // The die's viscous Poisson ratio at the end of sintering (density 0.93): sigma_r = (-16 - 16.5)/2,
-    // nu_v = 16.25 / (16.25 + 29.6) = 0.354; without the sintering part (1.8, 1.8, 1.5) 18.05 / 49.15 = 0.367.
-    // Theory at 0.93: (3 rho - 1)/(3 rho + 1) = 0.472 (die ratio (3 rho - 1)/2 = 0.895), Scherer
+    // nu_v = 16.25 / (16.25 + 29.6) = 0.354; without the sintering part (1.8, 1.8, 1.5) 18.05 / 49.15 =
+    // 0.367. Theory at 0.93: (3 rho - 1)/(3 rho + 1) = 0.472 (die ratio (3 rho - 1)/2 = 0.895), Scherer
     // sqrt(0.93/1.14)/2 = 0.452 (die ratio 0.824). The paper: 4.4/29.6 = 0.149, nu_v = 4.4/34 = 0.129.
     const std::string nu = line_starting(md, "- The paper's radial/axial ratio");
-    for (const char* part : {"= 0.149 (Table 2), implies ν_v = 0.129",
-                             "relative density 0.93): σ_r/σ_z = 0.549, ν_v = 0.354", "(0.367 from σ − σ_sint)", "ν_v = 0.472 (Skorohod/Olevsky; σ_r/σ_z = 0.895)",
-                             "0.452 (Scherer; σ_r/σ_z = 0.824)"})
+    for (const char* part :
+         {"= 0.149 (Table 2), implies ν_v = 0.129", "relative density 0.93): σ_r/σ_z = 0.549, ν_v = 0.354",
+          "(0.367 from σ − σ_sint)", "ν_v = 0.472 (Skorohod/Olevsky; σ_r/σ_z = 0.895)",
+          "0.452 (Scherer; σ_r/σ_z = 0.824)"})
         EXPECT_NE(nu.find(part), std::string::npos) << part << "\n" << nu;
     EXPECT_TRUE(is_png(run / "plots" / "viscous_poisson_ratio.png"));
 }
 
-// The continuum formulas of the report (tools/report/sinterdem_report/viscous.py) against the constitutive law they come
-// from, evaluated here independently: a linear viscous body with shear viscosity G = eta0 phi and bulk
-// viscosity K = 2 eta0 psi (Skorohod / Olevsky), rate = s / (2 G) + sigma_m / (3 K) I.
+// The continuum formulas of the report (tools/report/sinterdem_report/viscous.py) against the constitutive
+// law they come from, evaluated here independently: a linear viscous body with shear viscosity G = eta0 phi
+// and bulk viscosity K = 2 eta0 psi (Skorohod / Olevsky), rate = s / (2 G) + sigma_m / (3 K) I.
 TEST(ReportFormulas, ViscousPoissonRatioFollowsTheConstitutiveLaw) {
-    if (std::system("/usr/bin/python3 -E -c 'import math' >/dev/null 2>&1") != 0) GTEST_SKIP() << "no /usr/bin/python3";
+    if (std::system("/usr/bin/python3 -E -c 'import math' >/dev/null 2>&1") != 0)
+        GTEST_SKIP() << "no /usr/bin/python3";
     const std::string script = std::string(SINTERDEM_SOURCE_DIR) + "/tools/report";
     const double densities[] = {0.4, 0.5, 0.63, 0.8, 0.93, 0.99};
     for (double rho : densities) {
@@ -373,7 +394,8 @@ TEST(ReportFormulas, ViscousPoissonRatioFollowsTheConstitutiveLaw) {
         };
         const double b = lateral(0.0), a = lateral(1.0) - b, sr = -b / a;
         std::ostringstream code;
-        code << std::setprecision(17) << "import sys; sys.path.insert(0, sys.argv[1]); from sinterdem_report import viscous as r; "
+        code << std::setprecision(17)
+             << "import sys; sys.path.insert(0, sys.argv[1]); from sinterdem_report import viscous as r; "
              << "print(repr(r.skorohod_olevsky_viscous_poisson(" << rho << ")), "
              << "repr(r.viscous_poisson_from_die(" << sr << ", -1.0)), "
              << "repr(r.die_ratio(r.skorohod_olevsky_viscous_poisson(" << rho << "))), "
@@ -385,8 +407,8 @@ TEST(ReportFormulas, ViscousPoissonRatioFollowsTheConstitutiveLaw) {
         in >> so >> from_die >> ratio >> scherer;
         EXPECT_NEAR(so, nu, 1e-12) << rho;
         EXPECT_NEAR(so, (3.0 * rho - 1.0) / (3.0 * rho + 1.0), 1e-12) << rho;  // the closed form in rho
-        EXPECT_NEAR(from_die, nu, 1e-12) << rho;                               // nu = sigma_r / (sigma_r + sigma_z)
-        EXPECT_NEAR(ratio, -sr, 1e-12) << rho;                                 // sigma_r / sigma_z = nu / (1 - nu)
+        EXPECT_NEAR(from_die, nu, 1e-12) << rho;  // nu = sigma_r / (sigma_r + sigma_z)
+        EXPECT_NEAR(ratio, -sr, 1e-12) << rho;    // sigma_r / sigma_z = nu / (1 - nu)
         EXPECT_NEAR(scherer, 0.5 * std::sqrt(rho / (3.0 - 2.0 * rho)), 1e-15) << rho;
     }
 }
@@ -408,7 +430,8 @@ TEST_F(ReportCli, MissingPythonNamesTheDebianPackage) {
 
 TEST_F(ReportCli, SetOverridesOnRunAndCheck) {
     const fs::path c = tiny_case();
-    const cmd::Result check = cmd::sinterdem("check " + c.string() + " --set stage.unloading.duration=2e-5 --set "
+    const cmd::Result check = cmd::sinterdem("check " + c.string() +
+                                             " --set stage.unloading.duration=2e-5 --set "
                                              "'simulation.gravity=[0, 0, -1]'");
     ASSERT_EQ(check.code, 0) << check.output;
     EXPECT_NE(check.output.find("# --set stage.unloading.duration=2e-5"), std::string::npos) << check.output;

@@ -74,8 +74,8 @@ double verlet_restitution(const Sphere& p1, const Sphere& p2, double v0, double 
     const double m1 = p1.mass(), m2 = p2.mass();
     const double m_red = m1 * m2 / (m1 + m2);
     const double r_red = p1.radius * p2.radius / (p1.radius + p2.radius);
-    const double e_red = 1.0 / ((1.0 - p1.poisson * p1.poisson) / p1.young +
-                                (1.0 - p2.poisson * p2.poisson) / p2.young);
+    const double e_red =
+        1.0 / ((1.0 - p1.poisson * p1.poisson) / p1.young + (1.0 - p2.poisson * p2.poisson) / p2.young);
     const double k_hertz = 4.0 / 3.0 * e_red * std::sqrt(r_red);
 
     // Normal force on sphere 2 (pushed towards +x); u overlap, du = du/dt (> 0 approaching).
@@ -113,7 +113,7 @@ double verlet_restitution(const Sphere& p1, const Sphere& p2, double v0, double 
 }
 
 constexpr double kZetaSamples[] = {1e-6, 1e-3, 0.01, 0.05, 0.1, 0.2, 0.5, 0.9, 0.9128709291752769,
-                                   0.92, 1.0, 2.0, 5.0, 20.0};
+                                   0.92, 1.0,  2.0,  5.0,  20.0};
 
 }  // namespace
 
@@ -198,8 +198,7 @@ TEST(Restitution, DimensionalVerletIsVelocityAndMaterialIndependent) {
     for (double e : {0.05, 0.3, 0.6, 0.9}) {
         const double zeta = damping_ratio_from_restitution(e);
         EXPECT_NEAR(verlet_restitution(steel, steel, 0.1, zeta), e, 1e-4) << "steel, e = " << e;
-        EXPECT_NEAR(verlet_restitution(alumina_a, alumina_b, 3.0, zeta), e, 1e-4)
-            << "alumina, e = " << e;
+        EXPECT_NEAR(verlet_restitution(alumina_a, alumina_b, 3.0, zeta), e, 1e-4) << "alumina, e = " << e;
     }
 }
 

@@ -79,7 +79,7 @@ track_every = 10
 )";
 
 class Resume : public ::testing::Test {
-protected:
+  protected:
     void SetUp() override {
         dir_ = fs::temp_directory_path() / ("sinterdem_resume_" + std::to_string(::getpid()) + "_" +
                                             ::testing::UnitTest::GetInstance()->current_test_info()->name());
@@ -93,8 +93,9 @@ protected:
         for (int i = 0; i < 3; ++i)
             for (int j = 0; j < 3; ++j)
                 for (int k = 0; k < 3; ++k)
-                    p << ++id << ",m," << (i - 1) * 2.2e-3 + jitter(rng) << "," << (j - 1) * 2.2e-3 + jitter(rng) << ","
-                      << 1.2e-3 + k * 2.2e-3 << "," << size(rng) << "\n";
+                    p << ++id << ",m," << (i - 1) * 2.2e-3 + jitter(rng) << ","
+                      << (j - 1) * 2.2e-3 + jitter(rng) << "," << 1.2e-3 + k * 2.2e-3 << "," << size(rng)
+                      << "\n";
         write_case("case.toml", kCase);
     }
     void TearDown() override { fs::remove_all(dir_); }
@@ -104,7 +105,8 @@ protected:
     // `sinterdem run CASE --out OUT --quiet --threads 1 EXTRA`.
     std::vector<std::string> run_args(const fs::path& out, const std::vector<std::string>& extra = {},
                                       const std::string& case_name = "case.toml") const {
-        std::vector<std::string> a{"run", (dir_ / case_name).string(), "--out", out.string(), "--quiet", "--threads", "1"};
+        std::vector<std::string> a{
+            "run", (dir_ / case_name).string(), "--out", out.string(), "--quiet", "--threads", "1"};
         a.insert(a.end(), extra.begin(), extra.end());
         return a;
     }
@@ -154,8 +156,8 @@ protected:
     // byte; case.toml only differs by the --set options.
     static void expect_same_results(const fs::path& a, const fs::path& b) {
         for (const char* f : {"history.csv", "track.csv", "snapshots/fall/particles.csv",
-                              "snapshots/fall/necks.csv", "snapshots/press/particles.csv", "snapshots/press/necks.csv",
-                              "snapshots/press/particles.vtu"}) {
+                              "snapshots/fall/necks.csv", "snapshots/press/particles.csv",
+                              "snapshots/press/necks.csv", "snapshots/press/particles.vtu"}) {
             const std::string ta = cmd::read_text(a / f), tb = cmd::read_text(b / f);
             EXPECT_FALSE(ta.empty()) << f;
             EXPECT_TRUE(ta == tb) << f << " differs (" << ta.size() << " vs " << tb.size() << " bytes)";
@@ -177,7 +179,8 @@ TEST_F(Resume, FromTheStageEndCheckpointGivesIdenticalResults) {
     // No timed checkpoints: the one at the end of "fall" is current while "press" runs.
     bool done = false;
     for (int attempt = 0; attempt < 3 && !done; ++attempt)
-        done = kill_and_resume(out, [](const sdem::Checkpoint& cp) { return cp.runner.stage == 0 && cp.runner.stage_finished; });
+        done = kill_and_resume(
+            out, [](const sdem::Checkpoint& cp) { return cp.runner.stage == 0 && cp.runner.stage_finished; });
     ASSERT_TRUE(done) << "the run always finished before its stage-end checkpoint was seen";
     expect_same_results(ref, out);
     EXPECT_EQ(nlohmann::json::parse(cmd::read_text(out / "summary.json"))["status"], "completed");
@@ -198,8 +201,9 @@ TEST_F(Resume, AfterSigkillInTheMiddleOfAStageGivesIdenticalResults) {
 
 // Starts a run into OUT, sends SIG once its first checkpoint is there, checks what an interrupted
 // run leaves (exit 130 / 143, checkpoint, summary of the same state), resumes it and compares with REF.
-void expect_interrupt_and_resume(int sig, const fs::path& ref, const fs::path& out, const std::vector<std::string>& args,
-                                 const fs::path& log, const std::vector<std::string>& snapshot_files) {
+void expect_interrupt_and_resume(int sig, const fs::path& ref, const fs::path& out,
+                                 const std::vector<std::string>& args, const fs::path& log,
+                                 const std::vector<std::string>& snapshot_files) {
     {
         proc::Child child(args, log);
         // The first checkpoint is written before the first step, once the handlers are in place.
@@ -251,7 +255,8 @@ material = "NiAl"
 size = { distribution = "lognormal", median_diameter = 10e-6, sigma_ln = 0.2, min_diameter = 7e-6, max_diameter = 14e-6 }
 
 )" + casetext::floor_plane() + casetext::plane("punch", "[0.0, 0.0, 1.0]", "[0.0, 0.0, -1.0]") +
-                               casetext::cylinder("die", "[0.0, 0.0, 0.0]", "[0.0, 0.0, 1.0]", "1.8e-5") + R"([[stage]]
+                               casetext::cylinder("die", "[0.0, 0.0, 0.0]", "[0.0, 0.0, 1.0]", "1.8e-5") +
+                               R"([[stage]]
 name = "press"
 duration = 2e-5
 walls.punch = { velocity = [0.0, 0.0, -0.05] }
@@ -284,8 +289,10 @@ TEST_F(Resume, WritesADeletedSnapshotOfAFinishedStageAgainFromThatStageEnd) {
     const cmd::Result r = run(run_args(out, {"--resume"}));
     EXPECT_EQ(r.code, 0) << r.output;
     expect_same_results(ref, out);
-    EXPECT_TRUE(cmd::read_text(out / "snapshots/fall/particles.vtu") == cmd::read_text(ref / "snapshots/fall/particles.vtu"));
-    EXPECT_TRUE(cmd::read_text(out / "snapshots/fall/necks.vtu") == cmd::read_text(ref / "snapshots/fall/necks.vtu"));
+    EXPECT_TRUE(cmd::read_text(out / "snapshots/fall/particles.vtu") ==
+                cmd::read_text(ref / "snapshots/fall/particles.vtu"));
+    EXPECT_TRUE(cmd::read_text(out / "snapshots/fall/necks.vtu") ==
+                cmd::read_text(ref / "snapshots/fall/necks.vtu"));
 }
 
 TEST_F(Resume, RefusesDamagedForeignAndMissingCheckpoints) {
@@ -337,7 +344,8 @@ TEST_F(Resume, BlowUpExitsOneNamingParticleAndTimeAndKeepsTheLastGoodCheckpoint)
     // step's stability limit early in "press".
     std::string text = kCase;
     text.replace(text.find("time_step = \"auto\""), 18, "time_step = 2e-6");
-    text.replace(text.find("walls.punch = { pressure = [0.0, 2e5] }"), 39, "walls.punch = { velocity = [0.0, 0.0, -5.0] }");
+    text.replace(text.find("walls.punch = { pressure = [0.0, 2e5] }"), 39,
+                 "walls.punch = { velocity = [0.0, 0.0, -5.0] }");
     write_case("blow.toml", text);
     const fs::path out = dir_ / "blow";
     const cmd::Result r = run(run_args(out, {}, "blow.toml"));
@@ -357,19 +365,22 @@ TEST_F(Resume, BlowUpExitsOneNamingParticleAndTimeAndKeepsTheLastGoodCheckpoint)
     const std::string first = r.output.substr(0, r.output.find("; the checkpoint"));
     const cmd::Result again = run(run_args(out, {"--resume"}, "blow.toml"));
     EXPECT_EQ(again.code, 1);
-    EXPECT_NE(again.output.find(first.substr(first.find("the simulation failed"))), std::string::npos) << again.output;
+    EXPECT_NE(again.output.find(first.substr(first.find("the simulation failed"))), std::string::npos)
+        << again.output;
 }
 
 TEST_F(Resume, EveryFileOfARunIsInTheManifestAndNoTemporaryIsLeft) {
     const fs::path ref = reference();
-    const nlohmann::json manifest = nlohmann::json::parse(cmd::read_text(ref / sdem::RunFolder::kManifestName));
+    const nlohmann::json manifest =
+        nlohmann::json::parse(cmd::read_text(ref / sdem::RunFolder::kManifestName));
     std::vector<std::string> listed = manifest["files"];
     for (const auto& e : fs::recursive_directory_iterator(ref)) {
         if (!e.is_regular_file()) continue;
         const std::string rel = fs::relative(e.path(), ref).generic_string();
         EXPECT_EQ(rel.find(".tmp."), std::string::npos) << rel;
         if (rel == sdem::RunFolder::kManifestName) continue;
-        EXPECT_NE(std::find(listed.begin(), listed.end(), rel), listed.end()) << rel << " is not in the manifest";
+        EXPECT_NE(std::find(listed.begin(), listed.end(), rel), listed.end())
+            << rel << " is not in the manifest";
     }
     EXPECT_NE(std::find(listed.begin(), listed.end(), sdem::kCheckpointPath), listed.end());
 }

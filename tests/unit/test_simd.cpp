@@ -15,9 +15,15 @@ namespace {
 
 using sdem::simd::Isa;
 
-int base_kernel() { return 0; }
-int avx2_kernel() { return 1; }
-int avx512_kernel() { return 2; }
+int base_kernel() {
+    return 0;
+}
+int avx2_kernel() {
+    return 1;
+}
+int avx512_kernel() {
+    return 2;
+}
 
 TEST(Isa, NamesReadBack) {
     for (const Isa isa : sdem::simd::kIsas) EXPECT_EQ(sdem::simd::parse_isa(sdem::simd::isa_name(isa)), isa);
@@ -61,9 +67,11 @@ INSTANTIATE_TEST_SUITE_P(Isa, PickOnEveryIsa, ::testing::ValuesIn(sdem::simd::kI
 // SINTERDEM_ISA chooses the set of a run; --version names it, and the processor's sets.
 TEST(Isa, TheEnvironmentChoosesTheSetOfARun) {
     for (const Isa isa : sdem::simd::supported_isas()) {
-        const cmd::Result r = cmd::sinterdem("--version", "SINTERDEM_ISA=" + std::string(sdem::simd::isa_name(isa)));
+        const cmd::Result r =
+            cmd::sinterdem("--version", "SINTERDEM_ISA=" + std::string(sdem::simd::isa_name(isa)));
         EXPECT_EQ(r.code, 0);
-        EXPECT_NE(r.output.find("(in use: " + std::string(sdem::simd::isa_name(isa)) + ")"), std::string::npos)
+        EXPECT_NE(r.output.find("(in use: " + std::string(sdem::simd::isa_name(isa)) + ")"),
+                  std::string::npos)
             << r.output;
     }
     const cmd::Result bad = cmd::sinterdem("--version", "SINTERDEM_ISA=avx3");

@@ -22,9 +22,15 @@ using sdem::kPi;
 constexpr double kCelsius = 273.15;
 constexpr double kInf = std::numeric_limits<double>::infinity();
 
-sdem::SinteringConfig nial_nial() { return rig::table1_nial_nial(); }
-sdem::SinteringConfig alumina_alumina() { return rig::table1_alumina_alumina(); }
-sdem::SinteringConfig nial_alumina() { return rig::table1_nial_alumina(); }
+sdem::SinteringConfig nial_nial() {
+    return rig::table1_nial_nial();
+}
+sdem::SinteringConfig alumina_alumina() {
+    return rig::table1_alumina_alumina();
+}
+sdem::SinteringConfig nial_alumina() {
+    return rig::table1_nial_alumina();
+}
 
 // E* of NiAl–NiAl from Table 1 and Eq. 2 (103.5 GPa, docs/sintering-model.md A.1).
 double e_star_nial() {
@@ -130,7 +136,8 @@ TEST(SinteringDiffusion, HandComputedNiAlAt1400C) {
     EXPECT_NEAR(sdem::effective_diffusion(alumina_alumina(), 1273.15), 2.578741e-34, 1e-6 * 2.578741e-34);
 }
 
-// docs/sintering-model.md A.1 table, printed to 3 significant digits: agree within half a unit of the last one.
+// docs/sintering-model.md A.1 table, printed to 3 significant digits: agree within half a unit of the last
+// one.
 TEST(SinteringDiffusion, ReproducesTheDesignTableForTheThreePairs) {
     const double celsius[] = {1000, 1100, 1200, 1300, 1400};
     const double table[5][3] = {{2.24e-31, 2.58e-34, 2.50e-32},
@@ -198,9 +205,12 @@ TEST(SinteringGeometry, DrivingForceRadiusOfEachChoice) {
         R choice;
         double r_bar;
     };
-    const Case cases[] = {{5e-6, 2e-6, R::Harmonic, 20e-6 / 7.0}, {5e-6, 2e-6, R::Effective, 10e-6 / 7.0},
-                          {5e-6, 2e-6, R::Min, 2e-6},           {5e-6, 5e-6, R::Harmonic, 5e-6},
-                          {5e-6, 5e-6, R::Effective, 2.5e-6},   {5e-6, 5e-6, R::Min, 5e-6}};
+    const Case cases[] = {{5e-6, 2e-6, R::Harmonic, 20e-6 / 7.0},
+                          {5e-6, 2e-6, R::Effective, 10e-6 / 7.0},
+                          {5e-6, 2e-6, R::Min, 2e-6},
+                          {5e-6, 5e-6, R::Harmonic, 5e-6},
+                          {5e-6, 5e-6, R::Effective, 2.5e-6},
+                          {5e-6, 5e-6, R::Min, 5e-6}};
     EXPECT_EQ(cfg.driving_force_radius, R::Harmonic);
     for (const Case& c : cases) {
         cfg.driving_force_radius = c.choice;
@@ -212,15 +222,17 @@ TEST(SinteringGeometry, DrivingForceRadiusOfEachChoice) {
     }
     // The first term dominates: for equal spheres 2R* carries twice the R* value of that term.
     cfg.driving_force_radius = R::Harmonic;
-    const double f_harmonic = sdem::sintering_force(cfg, sdem::driving_force_radius_of(cfg, 2.5e-6, 5e-6), 0.0);
+    const double f_harmonic =
+        sdem::sintering_force(cfg, sdem::driving_force_radius_of(cfg, 2.5e-6, 5e-6), 0.0);
     cfg.driving_force_radius = R::Effective;
-    const double f_effective = sdem::sintering_force(cfg, sdem::driving_force_radius_of(cfg, 2.5e-6, 5e-6), 0.0);
+    const double f_effective =
+        sdem::sintering_force(cfg, sdem::driving_force_radius_of(cfg, 2.5e-6, 5e-6), 0.0);
     EXPECT_DOUBLE_EQ(f_harmonic, 2.0 * f_effective);
 }
 
 TEST(SinteringGeometry, MaximumNeckAndTheOverlapThatReachesIt) {
-    // docs/sintering-model.md A.1: sin(Ψ/2) = 0.9588 / 0.8949 / 0.9239; B.1: u/r = 0.46 / 0.40 / 0.43 to reach a_max
-    // for equal spheres, u = a_max^2 / (4 R*) = r sin^2(Ψ/2) / 2.
+    // docs/sintering-model.md A.1: sin(Ψ/2) = 0.9588 / 0.8949 / 0.9239; B.1: u/r = 0.46 / 0.40 / 0.43 to
+    // reach a_max for equal spheres, u = a_max^2 / (4 R*) = r sin^2(Ψ/2) / 2.
     const sdem::SinteringConfig cfgs[] = {nial_nial(), alumina_alumina(), nial_alumina()};
     const double sine[] = {0.9588, 0.8949, 0.9239};
     const double overlap[] = {0.46, 0.40, 0.43};
@@ -767,7 +779,8 @@ TEST(SinteringNeck, EquilibriumIsKeptWhenTheRadiusReadsBackBelowAmax) {
         EXPECT_EQ(s.viscous_rate, 0.0);
         EXPECT_EQ(s.viscosity, kInf);
         EXPECT_EQ(s.force.maxwell,
-                  sdem::cohesive_bond_normal(pair.elasticity, pair.e_star, kRStar, a, u, kept.viscous_overlap).force);
+                  sdem::cohesive_bond_normal(pair.elasticity, pair.e_star, kRStar, a, u, kept.viscous_overlap)
+                      .force);
         const sdem::NeckState compared{1e-7, a, false};  // equilibrium decided afresh from a >= a_max
         const auto leak = sdem::advance_neck(cfg, pair, u, 1.0, compared);
         EXPECT_FALSE(leak.equilibrium);
@@ -834,7 +847,8 @@ TEST(SinteringActivation, SmoothstepAboveTheOnsetScalesTheDrivingForce) {
     const auto part = sdem::make_neck_constants(cfg, 0.3 * d, 0.3);
     EXPECT_DOUBLE_EQ(sdem::sintering_force(part, kRadius, 0.2 * kRadius),
                      0.3 * sdem::sintering_force(full, kRadius, 0.2 * kRadius));
-    EXPECT_DOUBLE_EQ(sdem::neck_viscosity(part, 0.2 * kRadius), sdem::neck_viscosity(full, 0.2 * kRadius) / 0.3);
+    EXPECT_DOUBLE_EQ(sdem::neck_viscosity(part, 0.2 * kRadius),
+                     sdem::neck_viscosity(full, 0.2 * kRadius) / 0.3);
     // At the onset (s = 0) a fresh neck is frozen and carries the Hertz force of the contact it
     // replaces, with either spring, and no driving force.
     const auto frozen = sdem::make_neck_constants(cfg, 0.0, 0.0);

@@ -14,9 +14,9 @@ namespace sdem {
 namespace {
 
 struct ContactGeometry {
-    Vec3 n;          // unit normal i -> j
-    double di, dj;   // centre-to-contact distances
-    Vec3 branch;     // x_j - x_i (with the periodic image)
+    Vec3 n;         // unit normal i -> j
+    double di, dj;  // centre-to-contact distances
+    Vec3 branch;    // x_j - x_i (with the periodic image)
 };
 
 ContactGeometry pair_geometry(const Simulation& sim, std::size_t i, std::size_t k) {
@@ -105,7 +105,8 @@ MacroStress rve_stress_from_contacts(const Simulation& sim) {
 }
 
 Mat3 rve_stress_from_particles(const Simulation& sim) {
-    Mat3 s = deterministic_sum<Mat3>(sim.particles().size(), [&](std::size_t i) { return particle_moment(sim, i); });
+    Mat3 s = deterministic_sum<Mat3>(sim.particles().size(),
+                                     [&](std::size_t i) { return particle_moment(sim, i); });
     s *= 1.0 / sim.rve_volume();
     return s;
 }

@@ -11,9 +11,9 @@ void evaluate_bond_batch(BondBatch& b, double dt) {
     const int n = b.count;
 #pragma omp simd
     for (int l = 0; l < n; ++l) {
-        const PairKinematics g =
-            pair_kinematics(b.dx[l], b.dy[l], b.dz[l], b.dist2[l], b.ri[l], b.rj[l], b.dvx[l], b.dvy[l], b.dvz[l],
-                            b.wix[l], b.wiy[l], b.wiz[l], b.wjx[l], b.wjy[l], b.wjz[l], b.inv_mi[l], b.inv_mj[l]);
+        const PairKinematics g = pair_kinematics(b.dx[l], b.dy[l], b.dz[l], b.dist2[l], b.ri[l], b.rj[l],
+                                                 b.dvx[l], b.dvy[l], b.dvz[l], b.wix[l], b.wiy[l], b.wiz[l],
+                                                 b.wjx[l], b.wjy[l], b.wjz[l], b.inv_mi[l], b.inv_mj[l]);
         const double nx = g.nx, ny = g.ny, nz = g.nz;
         // rotate_history_into_plane.
         double hx = b.hx[l], hy = b.hy[l], hz = b.hz[l];

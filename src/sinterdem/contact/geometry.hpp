@@ -43,10 +43,10 @@ static inline double radical_plane_distance(double dist, double excess) {
 
 // The kinematics of pair (i, j) from d = x_j + shift − x_i, |d|², the radii, v_j − v_i, the
 // angular velocities and the inverse masses.
-static inline PairKinematics pair_kinematics(double dx, double dy, double dz, double dist2, double ri, double rj,
-                                             double dvx, double dvy, double dvz, double wix, double wiy,
-                                             double wiz, double wjx, double wjy, double wjz, double inv_mi,
-                                             double inv_mj) {
+static inline PairKinematics pair_kinematics(double dx, double dy, double dz, double dist2, double ri,
+                                             double rj, double dvx, double dvy, double dvz, double wix,
+                                             double wiy, double wiz, double wjx, double wjy, double wjz,
+                                             double inv_mi, double inv_mj) {
     PairKinematics k;
     k.dist = __builtin_sqrt(dist2);
     k.inv_dist = 1.0 / k.dist;

@@ -48,7 +48,9 @@ inline double hertz_stiffness(double e_star, double r_star, double u) {
 }
 
 // sqrt(R* u), shared by the normal and tangential laws of one contact (computed once per contact).
-inline double contact_root(double r_star, double u) { return std::sqrt(r_star * u); }
+inline double contact_root(double r_star, double u) {
+    return std::sqrt(r_star * u);
+}
 
 inline NormalForce kelvin_voigt_normal_root(const PairParameters& p, double sqrt_ru, double m_star, double u,
                                             double du_dt) {

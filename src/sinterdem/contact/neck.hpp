@@ -26,16 +26,16 @@ namespace sdem {
 
 struct NeckLaw {
     struct Params {
-        const PairParameters& pair;      // E*, G*, ζ
+        const PairParameters& pair;         // E*, G*, ζ
         const SinteringParameters& config;  // elastic model, r̄ of Eq. 7, η_t
-        const NeckConstants& constants;  // constants of the pair of materials at the temperature
+        const NeckConstants& constants;     // constants of the pair of materials at the temperature
     };
     // The pair's history, in place.
     struct History {
-        Vec3& shear_force;         // F_t [N], in the tangent plane (the caller rotates it)
-        double& viscous_overlap;   // u_v / (r_i + r_j)
-        double& neck_radius;       // a / (r_i + r_j), never decreasing
-        std::uint8_t& equilibrium; // a has reached a_max: flow stopped for good
+        Vec3& shear_force;          // F_t [N], in the tangent plane (the caller rotates it)
+        double& viscous_overlap;    // u_v / (r_i + r_j)
+        double& neck_radius;        // a / (r_i + r_j), never decreasing
+        std::uint8_t& equilibrium;  // a has reached a_max: flow stopped for good
     };
     static constexpr std::array<HistoryField, 4> history{{{"tangential", OnSwap::Negate},
                                                           {"viscous_overlap", OnSwap::Keep},
@@ -44,8 +44,12 @@ struct NeckLaw {
 
     static ContactForce evaluate(const Params& p, const PairKinematics& g, double dt, const History& h) {
         const double u = g.overlap, rsum = g.rsum, r_star = g.r_star;
-        const NeckPair np{p.pair.e_star, r_star, driving_force_radius_of(p.config, r_star, g.r_min),
-                          g.r_min,       p.constants.d_eff, p.config.neck_elasticity};
+        const NeckPair np{p.pair.e_star,
+                          r_star,
+                          driving_force_radius_of(p.config, r_star, g.r_min),
+                          g.r_min,
+                          p.constants.d_eff,
+                          p.config.neck_elasticity};
         const NeckState old{h.viscous_overlap * rsum, h.neck_radius * rsum, h.equilibrium != 0};
         const NeckStep step = advance_neck(p.constants, np, u, dt, old);
         // A neck that did not flow or grow keeps its stored u_v and a to the bit (the round trip

@@ -16,9 +16,9 @@ void evaluate_neck_batch(NeckBatch& b, double dt) {
     const int n = b.count;
 #pragma omp simd
     for (int l = 0; l < n; ++l) {
-        const PairKinematics g =
-            pair_kinematics(b.dx[l], b.dy[l], b.dz[l], b.dist2[l], b.ri[l], b.rj[l], b.dvx[l], b.dvy[l], b.dvz[l],
-                            b.wix[l], b.wiy[l], b.wiz[l], b.wjx[l], b.wjy[l], b.wjz[l], b.inv_mi[l], b.inv_mj[l]);
+        const PairKinematics g = pair_kinematics(b.dx[l], b.dy[l], b.dz[l], b.dist2[l], b.ri[l], b.rj[l],
+                                                 b.dvx[l], b.dvy[l], b.dvz[l], b.wix[l], b.wiy[l], b.wiz[l],
+                                                 b.wjx[l], b.wjy[l], b.wjz[l], b.inv_mi[l], b.inv_mj[l]);
         const double nx = g.nx, ny = g.ny, nz = g.nz, u = g.overlap, r_star = g.r_star, r_min = g.r_min;
         // rotate_history_into_plane.
         double hx = b.hx[l], hy = b.hy[l], hz = b.hz[l];
@@ -73,7 +73,8 @@ void evaluate_neck_batch(NeckBatch& b, double dt) {
         const double f_linear = k * x;
         const double rate_flow = relaxed ? (dt > 0.0 ? trial / dt : 0.0) : f_linear / eta;
         const double f_flow = reaches ? k * (u - uv_flow) : f_linear;
-        const double f_sint_flow = reaches ? 0.0 : b.pi_gamma[l] * (4.0 * r_bar * b.one_minus_cos_half[l] + a * b.sin_half[l]);
+        const double f_sint_flow =
+            reaches ? 0.0 : b.pi_gamma[l] * (4.0 * r_bar * b.one_minus_cos_half[l] + a * b.sin_half[l]);
         //   The step.
         const double maxwell = settled ? f_settled : f_flow;
         const double f_sint = settled ? 0.0 : f_sint_flow;
@@ -89,7 +90,8 @@ void evaluate_neck_batch(NeckBatch& b, double dt) {
         // Shear: viscous dashpot in series with the disc's spring k_t = 8 G* a.
         const double k_t = 8.0 * g_star * a_new;
         const double dd = 2.0 * r_star;
-        const double c_t = b.tangential_viscosity_ratio[l] * b.viscosity_factor[l] * (a_new * a_new) * (dd * dd);
+        const double c_t =
+            b.tangential_viscosity_ratio[l] * b.viscosity_factor[l] * (a_new * a_new) * (dd * dd);
         const double kdt = k_t * dt;
         const double keep = !(c_t > 0.0) ? 0.0 : c_t == kInf ? 1.0 : c_t / (c_t + kdt);
         hx = keep * (hx + kdt * g.vtx);

@@ -46,7 +46,9 @@ inline std::uint8_t next_state(std::uint8_t previous, bool sintering) {
 }
 
 // Whether a contact in STATE keeps its law once the spheres no longer overlap.
-inline bool holds_beyond_contact(std::uint8_t state) { return state != kFrictional; }
+inline bool holds_beyond_contact(std::uint8_t state) {
+    return state != kFrictional;
+}
 
 // The tangential history of a contact that changes from PREVIOUS to STATE (see top): HISTORY has
 // been rotated into the current tangent plane; TOUCHED says whether the pair touched at the last

@@ -27,12 +27,11 @@
 // "One elastic neck" (further down), which is integrated the same way with k = 2 E* a:
 //   u = u_e + u_v,   F_M = F_H(u_e) = η du_v/dt,   F_n = F_M − F_sint,
 //   F_H(x) = 4/3 E* sqrt(R*) sgn(x) |x|^{3/2}   (signed Hertz: a bond also carries tension).
-//   Time integration, default: implicit backward Euler on u_v (docs/sintering-model.md B.2): for given u^{n+1}
-//   solve  g(u_v) = F_H(u^{n+1} − u_v) − η (u_v − u_v^n)/dt = 0.  g is strictly decreasing and
-//   the root lies between u_v^n and u^{n+1}; it is unconditionally stable, does not ring when
-//   dt ≫ η/k, and keeps F_M on the Hertz curve of u − u_v (to round-off; exactly for a frozen
-//   dashpot and at the switch to equilibrium below).
-//   In dimensionless form, with D = |u^{n+1} − u_v^n| and the elastic part x = D / s^2:
+//   Time integration, default: implicit backward Euler on u_v (docs/sintering-model.md B.2): for given
+//   u^{n+1} solve  g(u_v) = F_H(u^{n+1} − u_v) − η (u_v − u_v^n)/dt = 0.  g is strictly decreasing and the
+//   root lies between u_v^n and u^{n+1}; it is unconditionally stable, does not ring when dt ≫ η/k, and keeps
+//   F_M on the Hertz curve of u − u_v (to round-off; exactly for a frozen dashpot and at the switch to
+//   equilibrium below). In dimensionless form, with D = |u^{n+1} − u_v^n| and the elastic part x = D / s^2:
 //     s^3 − s = β,   β = 4/3 E* sqrt(R* D) dt / η  (spring over dashpot),   s >= 1,
 //   and the viscous increment is D − x = β D / s^3 (maxwell_root_reciprocal solves it for 1/s:
 //   a polynomial without iterating for the nearly frozen dashpots, β <= 1/8, Newton above).
@@ -40,14 +39,16 @@
 //   (docs/sintering-model.md A.2 item 3): incremental in F, its amplification factor (1 − r/2)/(1 + r/2),
 //   r = k dt/η, tends to −1 for dt ≫ η/k, so it rings on small necks (design E.7).
 //   Once a >= a_max the neck is in equilibrium: viscous flow stops (u_v frozen), F_sint = 0 and
-//   the contact carries its spring's force of u − u_v — the cohesive bond of cooling (docs/sintering-model.md B.7, Kratos A.2
-//   items 2 and 6). F_M is continuous across the switch; the total jumps by +F_sint(a_max).
+//   the contact carries its spring's force of u − u_v — the cohesive bond of cooling (docs/sintering-model.md
+//   B.7, Kratos A.2 items 2 and 6). F_M is continuous across the switch; the total jumps by +F_sint(a_max).
 //   Equilibrium is a per-contact state (NeckState::equilibrium): once reached it is kept through
 //   any later heating or cooling, also after the neck has been a bond below the onset.
-// Tangential force while sintering, viscous (Bouvard–McMeeking, as in MUSEN; docs/sintering-model.md A.3, B.2):
+// Tangential force while sintering, viscous (Bouvard–McMeeking, as in MUSEN; docs/sintering-model.md A.3,
+// B.2):
 //   F_t = η_t π a^2 (2R*)^2 / (8 D_eff) v_t,  η_t dimensionless (default 0.01), in series with
 //   the neck's shear spring k_t below.
-// Tangential force of a bond after sintering (docs/sintering-model.md B.2, B.7): incremental linear spring k_t,
+// Tangential force of a bond after sintering (docs/sintering-model.md B.2, B.7): incremental linear spring
+// k_t,
 //   no slip: F_t^{n+1} = F_t^n + k_t v_t dt.
 //
 // One elastic neck (NeckElasticity, case key neck_elasticity; docs/sintering.md): the normal spring
@@ -79,7 +80,8 @@
 // frozen neck at the onset, where it becomes the bond. ΔT = 0: the step switch at the onset.
 //
 // Per pair of materials the constants of these laws (the trigonometric factors of Eqs. 7–8 and
-// π/(8 D_eff) of Eq. 4) are evaluated once (NeckConstants, make_neck_constants); the per-contact laws take them.
+// π/(8 D_eff) of Eq. 4) are evaluated once (NeckConstants, make_neck_constants); the per-contact laws take
+// them.
 //
 // Sign convention (docs/sign-conventions.md): overlap u > 0 in contact, du/dt > 0 approaching;
 // normal forces > 0 repulsive, except F_sint which is reported > 0 attractive (it enters the
@@ -93,18 +95,19 @@
 #include <cstdint>
 #include <limits>
 
-#include "sinterdem/core/vec3.hpp"
 #include "sinterdem/contact/sintering_parameters.hpp"
+#include "sinterdem/core/vec3.hpp"
 
 namespace sdem {
 
-// Default ratio η_t of the viscous tangential law (MUSEN's default; docs/sintering-model.md B.2): the case key
-// tangential_viscosity_ratio of [interaction.sintering].
+// Default ratio η_t of the viscous tangential law (MUSEN's default; docs/sintering-model.md B.2): the case
+// key tangential_viscosity_ratio of [interaction.sintering].
 inline constexpr double kDefaultTangentialViscosityRatio = SinteringParameters{}.tangential_viscosity_ratio;
 // Smallest neck radius used in η, as a fraction of r_min (docs/sintering-model.md B.1): keeps η > 0 at u ~ 0.
 inline constexpr double kNeckFloorFraction = 1e-3;
 
-// --- Material transport and geometry (paper Eqs. 4–8, docs/sintering-model.md B.1) ---------------------------
+// --- Material transport and geometry (paper Eqs. 4–8, docs/sintering-model.md B.1)
+// ---------------------------
 
 // D_eff = D0gb exp(−ΔH/(R T)) δ Ω / (k_B T) [m^5/(N s)] (Eqs. 5–6). 0 for T <= 0, and it
 // underflows to 0 at low T, which makes η infinite: the neck is frozen.
@@ -121,7 +124,8 @@ struct NeckConstants {
     double pi_gamma = 0.0;            // s π γ_s [J/m^2] of Eq. 7; 0 when driving_force is false
     double activation = 1.0;          // s, the activation fraction of the neck
     double d_eff = 0.0;               // D_eff [m^5/(N s)] (Eqs. 5–6), times s once activated
-    double viscosity_factor = std::numeric_limits<double>::infinity();  // π/(8 D_eff) [N s/m^5]; +inf if D_eff == 0
+    double viscosity_factor =
+        std::numeric_limits<double>::infinity();  // π/(8 D_eff) [N s/m^5]; +inf if D_eff == 0
 };
 
 // Ψ/2 [rad], Ψ read in degrees.
@@ -144,7 +148,9 @@ inline double sintering_force(const NeckConstants& law, double r_bar, double a) 
 double sintering_force(const SinteringParameters& cfg, double r_bar, double a);
 
 // a_max = r_min sin(Ψ/2) [m] (Eq. 8).
-inline double max_neck_radius(const NeckConstants& law, double r_min) { return r_min * law.sin_half; }
+inline double max_neck_radius(const NeckConstants& law, double r_min) {
+    return r_min * law.sin_half;
+}
 double max_neck_radius(const SinteringParameters& cfg, double r_min);
 
 // a = sqrt(4 R* u) [m] (Coble / Bouvard–McMeeking, docs/sintering-model.md B.1); 0 for u <= 0.
@@ -246,8 +252,9 @@ inline double maxwell_root_reciprocal(double beta) {
             (21440.0 + beta * (82096.0 + beta * (86232.0 + beta * 20983.0)));
     } else {
         const double r = inverse_cube_root_estimate(beta), rho = r * r;
-        y = r * (1.0 + rho * (-1.0 / 3.0 + rho * (1.0 / 9.0 + rho * (-2.0 / 81.0 +
-                                                                    rho * rho * (2.0 / 729.0 + rho * (-7.0 / 6561.0))))));
+        y = r * (1.0 + rho * (-1.0 / 3.0 +
+                              rho * (1.0 / 9.0 + rho * (-2.0 / 81.0 +
+                                                        rho * rho * (2.0 / 729.0 + rho * (-7.0 / 6561.0))))));
     }
     for (int it = 0; it < 16; ++it) {
         const double by = beta * y;
@@ -267,8 +274,8 @@ inline double maxwell_root_reciprocal(double beta) {
 // eta may be +inf (frozen: u_v = u_v^n) or 0 (no resistance: u_v = u, F = 0); dt <= 0 freezes.
 // viscous_rate = F_M/η, equal to (u_v^{n+1} − u_v^n)/dt to round-off (and (u − u_v^n)/dt without
 // resistance); algorithmic_stiffness = k c/(k + c) with c = η/dt (spring and dashpot in series).
-inline MaxwellStep maxwell_backward_euler(double e_star, double r_star, double eta, double u, double viscous_overlap,
-                                          double dt) {
+inline MaxwellStep maxwell_backward_euler(double e_star, double r_star, double eta, double u,
+                                          double viscous_overlap, double dt) {
     constexpr double kInf = std::numeric_limits<double>::infinity();
     MaxwellStep s;
     const double trial = u - viscous_overlap;  // elastic overlap if the dashpot did not move
@@ -287,7 +294,7 @@ inline MaxwellStep maxwell_backward_euler(double e_star, double r_star, double e
         s.stiffness = signed_hertz_stiffness(e_star, r_star, x);
     } else {
         const double y = maxwell_root_reciprocal(beta);
-        const double x = d * y * y;  // elastic part
+        const double x = d * y * y;     // elastic part
         const double w = beta * x * y;  // viscous increment, β D / s^3
         const double sign = trial > 0.0 ? 1.0 : -1.0;
         // A nearly frozen dashpot keeps u_v^n to the last bit, a nearly free one u − u_v = x.
@@ -334,10 +341,9 @@ inline MaxwellStep maxwell_backward_euler_linear(double k, double eta, double u,
     return s;
 }
 
-// Crank–Nicolson, the Kratos update (docs/sintering-model.md A.2 item 3), for comparison only. The force is the
-// element's own history (it drifts off F_H(u − u_v)); k is the tangent at the old elastic
-// overlap |u^n − u_v^n| (at the trial |u^{n+1} − u_v^n| if that is zero, so a virgin element
-// can load):
+// Crank–Nicolson, the Kratos update (docs/sintering-model.md A.2 item 3), for comparison only. The force is
+// the element's own history (it drifts off F_H(u − u_v)); k is the tangent at the old elastic overlap |u^n −
+// u_v^n| (at the trial |u^{n+1} − u_v^n| if that is zero, so a virgin element can load):
 //   F^{n+1} = (F^n (1 − r/2) + k (u^{n+1} − u^n)) / (1 + r/2),  r = k dt/η,
 //   du_v/dt = (F^{n+1} + F^n)/(2η),  u_v^{n+1} = u_v^n + dt du_v/dt.
 // eta may be +inf (elastic); eta <= 0 relaxes at once (F = 0, u_v = u).
@@ -347,7 +353,8 @@ MaxwellStep maxwell_crank_nicolson(double e_star, double r_star, double eta, dou
 // --- Tangential laws -------------------------------------------------------------------------
 
 // c_t = η_t π a^2 (2R*)^2 / (8 D_eff) [N s/m] (+inf when D_eff == 0).
-inline double viscous_tangential_coefficient(const NeckConstants& law, double eta_t, double a, double r_star) {
+inline double viscous_tangential_coefficient(const NeckConstants& law, double eta_t, double a,
+                                             double r_star) {
     const double d = 2.0 * r_star;
     return eta_t * law.viscosity_factor * (a * a) * (d * d);
 }
@@ -356,7 +363,9 @@ double viscous_tangential_coefficient(double eta_t, double a, double r_star, dou
 Vec3 viscous_tangential_force(double eta_t, double a, double r_star, double d_eff, const Vec3& v_t);
 
 // k_t = 8 G* a [N/m] of a bonded disc of radius a (neck_tangential_stiffness with Disc).
-inline double bonded_tangential_stiffness(double g_star, double a) { return 8.0 * g_star * a; }
+inline double bonded_tangential_stiffness(double g_star, double a) {
+    return 8.0 * g_star * a;
+}
 // Incremental no-slip spring of stiffness k_t: force_history += k_t v_t dt, returned (force on i).
 // The history is the tangential force itself, so a change of k_t never makes it jump; the caller
 // rotates it into the current tangent plane (rotate_history_into_plane) before the call and
@@ -380,7 +389,7 @@ inline Vec3 bonded_tangential_force(double g_star, double a, const Vec3& v_t, do
 // for Al2O3 necks is far below the elastic step) it is stable at the step the springs allow.
 // c_t = +inf is the elastic bond, c_t = 0 no shear force.
 inline Vec3 neck_tangential_force(double k_t, double c_t, const Vec3& v_t, double dt, Vec3& force_history) {
-    const double keep = !(c_t > 0.0)                              ? 0.0
+    const double keep = !(c_t > 0.0)                                     ? 0.0
                         : c_t == std::numeric_limits<double>::infinity() ? 1.0
                                                                          : c_t / (c_t + k_t * dt);
     force_history = keep * (force_history + (k_t * dt) * v_t);
@@ -413,9 +422,12 @@ struct NeckPair {
 // r̄ of Eq. 7 for cfg.driving_force_radius [m]: 2R* (harmonic), R* (effective) or r_min.
 inline double driving_force_radius_of(const SinteringParameters& cfg, double r_star, double r_min) {
     switch (cfg.driving_force_radius) {
-        case SinteringParameters::DrivingForceRadius::Effective: return r_star;
-        case SinteringParameters::DrivingForceRadius::Min: return r_min;
-        case SinteringParameters::DrivingForceRadius::Harmonic: break;
+        case SinteringParameters::DrivingForceRadius::Effective:
+            return r_star;
+        case SinteringParameters::DrivingForceRadius::Min:
+            return r_min;
+        case SinteringParameters::DrivingForceRadius::Harmonic:
+            break;
     }
     return 2.0 * r_star;
 }
@@ -448,8 +460,8 @@ struct BondNormalForce {
     double stiffness = 0.0;  // 2 E* sqrt(R* |u − u_v|) [N/m]
 };
 
-// Normal force of a bonded contact below the onset temperature (docs/sintering-model.md B.7): the neck's spring
-// (see top) on the elastic overlap about the frozen viscous overlap, tension allowed; no failure
+// Normal force of a bonded contact below the onset temperature (docs/sintering-model.md B.7): the neck's
+// spring (see top) on the elastic overlap about the frozen viscous overlap, tension allowed; no failure
 // criterion here. With Hertz equal to signed_hertz and signed_hertz_stiffness of u − u_v.
 inline BondNormalForce cohesive_bond_normal(NeckElasticity model, double e_star, double r_star, double a,
                                             double u, double viscous_overlap) {
@@ -482,7 +494,8 @@ inline double disc_activation_viscous_overlap(double e_star, double r_star, doub
 // thermal strains (a follows the mean expansion of the pair, a_max that of the smaller particle);
 // neither may reopen the flow.
 // LAW = make_neck_constants(cfg, pair.d_eff) (pair.d_eff itself is not read here).
-inline NeckStep advance_neck(const NeckConstants& law, const NeckPair& pair, double u, double dt, const NeckState& state) {
+inline NeckStep advance_neck(const NeckConstants& law, const NeckPair& pair, double u, double dt,
+                             const NeckState& state) {
     NeckStep out;
     const double a_max = max_neck_radius(law, pair.r_min);
     const bool disc = pair.elasticity == NeckElasticity::Disc;

@@ -16,21 +16,21 @@ namespace sdem {
 enum class NeckElasticity : unsigned char { Hertz, Disc };
 
 struct SinteringParameters {
-    double onset_temperature = 0.0;      // K
-    double atomic_volume = 0.0;          // m^3
-    double diffusion_prefactor = 0.0;    // m^2/s
-    double activation_enthalpy = 0.0;    // J/mol
-    double grain_boundary_width = 0.0;   // m
-    double dihedral_angle = 0.0;         // degrees, (0, 180]
-    double surface_energy = 0.0;         // J/m^2 (may be absent when driving_force = false)
+    double onset_temperature = 0.0;     // K
+    double atomic_volume = 0.0;         // m^3
+    double diffusion_prefactor = 0.0;   // m^2/s
+    double activation_enthalpy = 0.0;   // J/mol
+    double grain_boundary_width = 0.0;  // m
+    double dihedral_angle = 0.0;        // degrees, (0, 180]
+    double surface_energy = 0.0;        // J/m^2 (may be absent when driving_force = false)
     bool driving_force = true;
     // Radius r̄ in Eq. 7 (added key driving_force_radius, docs/sintering.md): the radius of the equal
     // spheres of the two-sphere model the equation comes from, 2R* = 2 r_i r_j / (r_i + r_j) (the
     // default, "harmonic"), R* (the effective radius, "effective") or r_min (the authors' code, "min").
     enum class DrivingForceRadius : std::uint8_t { Harmonic, Effective, Min };
     DrivingForceRadius driving_force_radius = DrivingForceRadius::Harmonic;
-    // η_t of the viscous shear law of a neck, F_t = −η_t π a² (2R*)² / (8 D_eff) v_t (docs/sintering-model.md B.2;
-    // added key tangential_viscosity_ratio, >= 0, default MUSEN's 0.01).
+    // η_t of the viscous shear law of a neck, F_t = −η_t π a² (2R*)² / (8 D_eff) v_t (docs/sintering-model.md
+    // B.2; added key tangential_viscosity_ratio, >= 0, default MUSEN's 0.01).
     double tangential_viscosity_ratio = 0.01;
     // Springs of the neck and of its bond (added key neck_elasticity = "disc" | "hertz").
     NeckElasticity neck_elasticity = NeckElasticity::Disc;

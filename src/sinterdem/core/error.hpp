@@ -12,13 +12,13 @@ enum ExitCode : int { kExitOk = 0, kExitRuntime = 1, kExitInput = 2, kExitSigint
 // Bad input: a case file, a particle file or a command line. The message is one sentence that
 // names the file, the line where known, the key and what was expected.
 class InputError : public std::runtime_error {
-public:
+  public:
     using std::runtime_error::runtime_error;
 };
 
 // The simulation failed while running (instability, non-finite values).
 class RuntimeFailure : public std::runtime_error {
-public:
+  public:
     using std::runtime_error::runtime_error;
 };
 

@@ -14,7 +14,9 @@ volatile std::sig_atomic_t g_signal = 0;
 struct sigaction g_previous_int, g_previous_term;
 int g_depth = 0;  // nesting of InterruptScope
 
-extern "C" void record_signal(int signal) { g_signal = signal; }
+extern "C" void record_signal(int signal) {
+    g_signal = signal;
+}
 
 }  // namespace
 
@@ -36,11 +38,17 @@ InterruptScope::~InterruptScope() {
     sigaction(SIGTERM, &g_previous_term, nullptr);
 }
 
-int pending_interrupt() { return g_signal; }
+int pending_interrupt() {
+    return g_signal;
+}
 
-const char* interrupt_name(int signal) { return signal == SIGTERM ? "SIGTERM" : "SIGINT"; }
+const char* interrupt_name(int signal) {
+    return signal == SIGTERM ? "SIGTERM" : "SIGINT";
+}
 
-int interrupt_exit_code(int signal) { return signal == SIGTERM ? kExitSigterm : kExitSigint; }
+int interrupt_exit_code(int signal) {
+    return signal == SIGTERM ? kExitSigterm : kExitSigint;
+}
 
 Interrupted::Interrupted(int signal, const std::string& during)
     : std::runtime_error(std::string("interrupted by ") + interrupt_name(signal) + " during " + during),

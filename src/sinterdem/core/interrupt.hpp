@@ -12,7 +12,7 @@
 namespace sdem {
 
 class InterruptScope {
-public:
+  public:
     // Installs the handlers (and clears any signal recorded before); the destructor puts back the
     // handlers that were there before. Scopes nest: an inner one (a run inside a sweep) leaves
     // the outer one's handlers and recorded signal alone.
@@ -32,11 +32,11 @@ int interrupt_exit_code(int signal);
 // Thrown by a long loop outside the step loop (the specimen generation) when a signal is
 // pending: nothing is left to checkpoint, the command reports it and exits 130 / 143.
 class Interrupted : public std::runtime_error {
-public:
+  public:
     Interrupted(int signal, const std::string& during);
     int signal() const { return signal_; }
 
-private:
+  private:
     int signal_;
 };
 

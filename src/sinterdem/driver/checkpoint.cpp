@@ -31,8 +31,11 @@ constexpr std::size_t kHeaderBytes = 40;
 // Whether kPairFields holds NAME as History with SWAP: the PAIR record saves every field of
 // kPairFields, so a declared history field found there is saved, and the rebuild carries it.
 constexpr bool pair_history_holds(std::string_view name, OnSwap swap) {
-    return std::apply([&](const auto&... f) { return ((f.name == name && f.role == PairRole::History && f.swap == swap) || ...); },
-                      kPairFields);
+    return std::apply(
+        [&](const auto&... f) {
+            return ((f.name == name && f.role == PairRole::History && f.swap == swap) || ...);
+        },
+        kPairFields);
 }
 template <std::size_t N>
 constexpr bool pair_history_holds_all(const std::array<HistoryField, N>& declared) {
@@ -53,12 +56,15 @@ static_assert(pair_history_holds_all(FrictionalLaw::history), "a FrictionalLaw h
 static_assert(pair_history_holds_all(NeckLaw::history), "a NeckLaw history field is not saved");
 static_assert(pair_history_holds_all(BondLaw::history), "a BondLaw history field is not saved");
 static_assert(pair_history_holds_all(kRegimeHistory), "the regime is not saved");
-static_assert(std::apply([](const auto&... f) { return ((f.role != PairRole::History || declared_by_a_law(f.name)) && ...); },
-                         kPairFields),
+static_assert(std::apply(
+                  [](const auto&... f) {
+                      return ((f.role != PairRole::History || declared_by_a_law(f.name)) && ...);
+                  },
+                  kPairFields),
               "kPairFields keeps a history field that no law declares");
 
 class Writer {
-public:
+  public:
     std::string out;
 
     template <class T>
@@ -81,8 +87,9 @@ public:
 };
 
 class Reader {
-public:
-    Reader(std::string_view data, std::size_t pos, const std::string& name) : data_(data), pos_(pos), name_(name) {}
+  public:
+    Reader(std::string_view data, std::size_t pos, const std::string& name)
+        : data_(data), pos_(pos), name_(name) {}
 
     template <class T>
     T get() {
@@ -99,7 +106,8 @@ public:
         const auto count = get<std::uint64_t>();
         if (expected != SIZE_MAX && count != expected)
             corrupt(fmt::format("{} has {} entries where {} were expected", what, count, expected));
-        if (count > (data_.size() - pos_) / sizeof(T)) corrupt(fmt::format("{} runs past the end of the file", what));
+        if (count > (data_.size() - pos_) / sizeof(T))
+            corrupt(fmt::format("{} runs past the end of the file", what));
         v.resize(count);
         // An empty vector's data() may be null, which memcpy must not get even for no bytes.
         if (count > 0) std::memcpy(v.data(), data_.data() + pos_, count * sizeof(T));
@@ -123,7 +131,7 @@ public:
         throw InputError(fmt::format("cannot resume from {}: {}", name_, what));
     }
 
-private:
+  private:
     void need(std::size_t bytes) const {
         if (bytes > data_.size() - pos_) corrupt("the file ends in the middle of a record");
     }
@@ -136,8 +144,9 @@ void put_runner(Writer& w, const RunnerState& r) {
     w.tag("RUNR");
     w.put<std::uint64_t>(r.stage);
     w.put<std::uint8_t>(r.stage_finished ? 1 : 0);
-    for (double v : {r.time_step, r.time_step_min, r.time_step_max, r.next_history, r.max_ratio, r.max_unbalanced,
-                     r.last_ratio, r.last_unbalanced, r.max_elastic, r.max_contact_force, r.wall_seconds})
+    for (double v :
+         {r.time_step, r.time_step_min, r.time_step_max, r.next_history, r.max_ratio, r.max_unbalanced,
+          r.last_ratio, r.last_unbalanced, r.max_elastic, r.max_contact_force, r.wall_seconds})
         w.put<double>(v);
     w.put<std::uint64_t>(r.history_bytes);
     w.put<std::uint64_t>(r.track_bytes);
@@ -149,9 +158,9 @@ RunnerState get_runner(Reader& rd) {
     RunnerState r;
     r.stage = rd.get<std::uint64_t>();
     r.stage_finished = rd.get<std::uint8_t>() != 0;
-    for (double* v : {&r.time_step, &r.time_step_min, &r.time_step_max, &r.next_history, &r.max_ratio,
-                      &r.max_unbalanced, &r.last_ratio, &r.last_unbalanced, &r.max_elastic, &r.max_contact_force,
-                      &r.wall_seconds})
+    for (double* v :
+         {&r.time_step, &r.time_step_min, &r.time_step_max, &r.next_history, &r.max_ratio, &r.max_unbalanced,
+          &r.last_ratio, &r.last_unbalanced, &r.max_elastic, &r.max_contact_force, &r.wall_seconds})
         *v = rd.get<double>();
     r.history_bytes = rd.get<std::uint64_t>();
     r.track_bytes = rd.get<std::uint64_t>();
@@ -165,8 +174,9 @@ RunnerState get_runner(Reader& rd) {
 struct CheckpointAccess {
     static void save(const Simulation& s, Writer& w) {
         w.tag("SCAL");
-        for (double v : {s.skin_, s.max_radius0_, s.mass_scaling_, s.mass_scaling_min_, s.time_, s.temperature_,
-                         s.last_dt_, s.applied_temperature_, s.growth_, s.stage_t0_, s.servo_time_})
+        for (double v :
+             {s.skin_, s.max_radius0_, s.mass_scaling_, s.mass_scaling_min_, s.time_, s.temperature_,
+              s.last_dt_, s.applied_temperature_, s.growth_, s.stage_t0_, s.servo_time_})
             w.put<double>(v);
         w.put<std::uint64_t>(s.stage_);
         w.put<std::uint64_t>(s.steps_);
@@ -194,9 +204,10 @@ struct CheckpointAccess {
         };
         const std::vector<Vec3> v_contact = contact_velocities(p.v_contact, false);
         const std::vector<Vec3> w_contact = contact_velocities(p.w_contact, true);
-        for (const auto* v : {&p.x, &p.v, &p.w, &p.f, &p.t, &v_contact, &w_contact, &p.x_at_build}) w.put_vector(*v);
-        for (const auto* v : {&p.radius, &p.radius0, &p.mass, &p.mass_scale, &p.inv_mass, &p.inv_inertia,
-                              &p.radius_at_build})
+        for (const auto* v : {&p.x, &p.v, &p.w, &p.f, &p.t, &v_contact, &w_contact, &p.x_at_build})
+            w.put_vector(*v);
+        for (const auto* v :
+             {&p.radius, &p.radius0, &p.mass, &p.mass_scale, &p.inv_mass, &p.inv_inertia, &p.radius_at_build})
             w.put_vector(*v);
 
         w.tag("WALL");
@@ -212,7 +223,8 @@ struct CheckpointAccess {
         }
         // Only touching wall contacts carry state; the others are zero or never read.
         const WallContacts& wc = s.wc_;
-        w.put<std::uint64_t>(static_cast<std::uint64_t>(std::count(wc.touching.begin(), wc.touching.end(), 1)));
+        w.put<std::uint64_t>(
+            static_cast<std::uint64_t>(std::count(wc.touching.begin(), wc.touching.end(), 1)));
         for (std::size_t c = 0; c < wc.touching.size(); ++c) {
             if (!wc.touching[c]) continue;
             w.put<std::uint64_t>(c);  // particle * wall_count + wall
@@ -243,9 +255,9 @@ struct CheckpointAccess {
 
     static void restore(Simulation& s, Reader& rd) {
         rd.expect_tag("SCAL");
-        for (double* v : {&s.skin_, &s.max_radius0_, &s.mass_scaling_, &s.mass_scaling_min_, &s.time_,
-                          &s.temperature_, &s.last_dt_, &s.applied_temperature_, &s.growth_, &s.stage_t0_,
-                          &s.servo_time_})
+        for (double* v :
+             {&s.skin_, &s.max_radius0_, &s.mass_scaling_, &s.mass_scaling_min_, &s.time_, &s.temperature_,
+              &s.last_dt_, &s.applied_temperature_, &s.growth_, &s.stage_t0_, &s.servo_time_})
             *v = rd.get<double>();
         const auto stage = rd.get<std::uint64_t>();
         s.steps_ = rd.get<std::uint64_t>();
@@ -269,7 +281,8 @@ struct CheckpointAccess {
             rd.get_vector(*v, n, "a particle vector array");
         s.contact_velocities_in_rows_ = false;
         s.kin_fresh_ = false;
-        for (auto* v : {&p.radius, &p.radius0, &p.mass, &p.mass_scale, &p.inv_mass, &p.inv_inertia, &p.radius_at_build})
+        for (auto* v :
+             {&p.radius, &p.radius0, &p.mass, &p.mass_scale, &p.inv_mass, &p.inv_inertia, &p.radius_at_build})
             rd.get_vector(*v, n, "a particle scalar array");
         for (auto m : p.material)
             if (m < 0 || m >= s.nm_) rd.corrupt("a particle has a material the case does not define");
@@ -320,7 +333,8 @@ struct CheckpointAccess {
         s.transpose_stale_ = true;
         s.growth_since_build_ = -1.0;
         if (s.pairs_.size() != list_size)
-            rd.corrupt(fmt::format("its neighbour list rebuilds to {} pairs instead of {}", s.pairs_.size(), list_size));
+            rd.corrupt(fmt::format("its neighbour list rebuilds to {} pairs instead of {}", s.pairs_.size(),
+                                   list_size));
         s.pc_.resize(s.pairs_.size());
         s.torque_late_.assign(s.pairs_.size(), Vec3{});
         PairContacts& pc = s.pc_;
@@ -334,8 +348,9 @@ struct CheckpointAccess {
             std::uint32_t k = pl.begin[i];
             while (k < pl.begin[i + 1] && !(pl.partner[k] == j && pl.image[k] == image)) ++k;
             if (k == pl.begin[i + 1])
-                rd.corrupt(fmt::format("the contact of particles {} and {} is not in the rebuilt neighbour list",
-                                       p.id[i], p.id[j]));
+                rd.corrupt(
+                    fmt::format("the contact of particles {} and {} is not in the rebuilt neighbour list",
+                                p.id[i], p.id[j]));
             for_each_pair_field(pc, [&](const auto&, auto& array) {
                 array[k] = rd.get<typename std::decay_t<decltype(array)>::value_type>();
             });
@@ -400,7 +415,8 @@ Checkpoint decode_checkpoint(std::string bytes, const std::string& name) {
     Reader h(bytes, sizeof kMagic, name);
     const auto format = h.get<std::uint32_t>();
     if (format != kCheckpointFormat)
-        h.corrupt(fmt::format("it has checkpoint format {}, this build reads format {}", format, kCheckpointFormat));
+        h.corrupt(fmt::format("it has checkpoint format {}, this build reads format {}", format,
+                              kCheckpointFormat));
     if (h.get<std::uint32_t>() != kByteOrder) h.corrupt("it was written on a machine of another byte order");
     const auto length = h.get<std::uint64_t>();
     const auto checksum = h.get<std::uint64_t>();
@@ -425,23 +441,27 @@ Checkpoint decode_checkpoint(std::string bytes, const std::string& name) {
 Checkpoint read_checkpoint(const std::filesystem::path& path) {
     std::error_code ec;
     if (!std::filesystem::exists(path, ec))
-        throw InputError(fmt::format("cannot resume: there is no checkpoint {} (no run wrote one there); run without "
-                                     "--resume to start afresh",
-                                     path.string()));
+        throw InputError(
+            fmt::format("cannot resume: there is no checkpoint {} (no run wrote one there); run without "
+                        "--resume to start afresh",
+                        path.string()));
     // A folder, a device or a FIFO is no checkpoint (reading /dev/zero would never end).
     if (!std::filesystem::is_regular_file(path, ec))
-        throw InputError(fmt::format("cannot resume: the checkpoint {} is not a regular file (a folder or a device); "
-                                     "expected the file a run wrote there",
-                                     path.string()));
+        throw InputError(
+            fmt::format("cannot resume: the checkpoint {} is not a regular file (a folder or a device); "
+                        "expected the file a run wrote there",
+                        path.string()));
     std::ifstream in(path, std::ios::binary);
     if (!in) throw InputError(fmt::format("cannot resume: cannot read the checkpoint {}", path.string()));
     std::string bytes;
     try {
         bytes.assign(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
     } catch (const std::exception& e) {
-        throw InputError(fmt::format("cannot resume: cannot read the checkpoint {}: {}", path.string(), e.what()));
+        throw InputError(
+            fmt::format("cannot resume: cannot read the checkpoint {}: {}", path.string(), e.what()));
     }
-    if (in.bad()) throw InputError(fmt::format("cannot resume: cannot read the checkpoint {}", path.string()));
+    if (in.bad())
+        throw InputError(fmt::format("cannot resume: cannot read the checkpoint {}", path.string()));
     return decode_checkpoint(std::move(bytes), path.string());
 }
 

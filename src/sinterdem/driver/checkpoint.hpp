@@ -41,13 +41,13 @@ struct RunnerState {
     std::uint64_t stage = 0;      // index of the current stage
     bool stage_finished = false;  // its end-of-stage outputs (row, snapshot, summary) are written
     double time_step = 0.0, time_step_min = 0.0, time_step_max = 0.0;
-    double next_history = 0.0;    // s, time of the next history row
+    double next_history = 0.0;  // s, time of the next history row
     // Quasi-static diagnostics: the largest values so far and those of the last history row.
     double max_ratio = 0.0, max_unbalanced = 0.0, last_ratio = 0.0, last_unbalanced = 0.0;
     double max_elastic = 0.0, max_contact_force = 0.0;
-    double wall_seconds = 0.0;    // s of wall-clock time of all sessions up to the checkpoint
+    double wall_seconds = 0.0;  // s of wall-clock time of all sessions up to the checkpoint
     std::uint64_t history_bytes = 0, track_bytes = 0;  // log lengths to cut back to
-    std::string outputs_json;     // summary parts: snapshots, specimen quality, stages over limits
+    std::string outputs_json;  // summary parts: snapshots, specimen quality, stages over limits
 };
 
 // The checkpoint file's bytes for the current state.
@@ -59,7 +59,7 @@ struct Checkpoint {
     double time = 0.0;            // s of process time
     std::uint64_t steps = 0;
     RunnerState runner;
-    std::string payload;          // the whole file, for restore_simulation
+    std::string payload;                // the whole file, for restore_simulation
     std::size_t simulation_offset = 0;  // where the simulation's sections start in it
 };
 

@@ -28,9 +28,10 @@ PlausibilityState measure_plausibility(const Simulation& sim) {
             if (!(u > 0.0)) continue;  // a bond in tension
             const double small = std::min(ri, rj);
             // One sphere inside the other: the lens is the smaller sphere.
-            lens += d <= std::abs(ri - rj) ? 4.0 / 3.0 * kPi * small * small * small
-                                           : kPi * u * u * (d * d + 2.0 * d * (ri + rj) - 3.0 * (ri - rj) * (ri - rj)) /
-                                                 (12.0 * d);
+            lens +=
+                d <= std::abs(ri - rj)
+                    ? 4.0 / 3.0 * kPi * small * small * small
+                    : kPi * u * u * (d * d + 2.0 * d * (ri + rj) - 3.0 * (ri - rj) * (ri - rj)) / (12.0 * d);
             const double f = u / small;
             const std::int64_t a = std::min(p.id[i], p.id[j]), b = std::max(p.id[i], p.id[j]);
             if (f > s.max_pair_overlap || (f == s.max_pair_overlap && s.pair_i >= 0 && a < s.pair_i)) {
@@ -51,7 +52,8 @@ PlausibilityState measure_plausibility(const Simulation& sim) {
             if (!(u > 0.0)) continue;
             caps += kPi * u * u * (3.0 * r - u) / 3.0;
             const double f = u / r;
-            if (f > s.max_wall_overlap || (f == s.max_wall_overlap && s.wall_particle >= 0 && p.id[i] < s.wall_particle)) {
+            if (f > s.max_wall_overlap ||
+                (f == s.max_wall_overlap && s.wall_particle >= 0 && p.id[i] < s.wall_particle)) {
                 s.max_wall_overlap = f;
                 s.wall_particle = p.id[i];
                 s.wall = walls[w].name;
@@ -65,8 +67,9 @@ PlausibilityState measure_plausibility(const Simulation& sim) {
 
 std::string implausibility(const Simulation& sim, const PlausibilityState& s) {
     const std::string when = fmt::format("at t = {} s (step {})", sim.time(), sim.steps());
-    const char* advice = "the load, a temperature or a material parameter is far off (a pressure in Pa typed for "
-                         "MPa? a thermal expansion coefficient's sign?), or the step is unstable";
+    const char* advice =
+        "the load, a temperature or a material parameter is far off (a pressure in Pa typed for "
+        "MPa? a thermal expansion coefficient's sign?), or the step is unstable";
     if (!(s.max_pair_overlap <= kMaxPairOverlap))
         return fmt::format(
             "implausible state {}: particles {} and {} overlap by {:.3g} of the smaller radius (limit {}: no "
@@ -74,13 +77,15 @@ std::string implausibility(const Simulation& sim, const PlausibilityState& s) {
             when, s.pair_i, s.pair_j, s.max_pair_overlap, kMaxPairOverlap, advice);
     if (!(s.max_wall_overlap <= kMaxWallOverlap))
         return fmt::format(
-            "implausible state {}: particle {} overlaps wall '{}' by {:.3g} of its radius (limit {}, as at the "
+            "implausible state {}: particle {} overlaps wall '{}' by {:.3g} of its radius (limit {}, as at "
+            "the "
             "start: a wall contact is elastic only); {}",
             when, s.wall_particle, s.wall, s.max_wall_overlap, kMaxWallOverlap, advice);
     const double limit = 1.0 + s.overlap_margin + kDensityTolerance;
     if (!(s.relative_density <= limit))
         return fmt::format(
-            "implausible state {}: the relative density is {:.4g}, above 1 + {:.3g} (the volume the overlaps count "
+            "implausible state {}: the relative density is {:.4g}, above 1 + {:.3g} (the volume the overlaps "
+            "count "
             "twice) + {}: the particles fill more than the RVE; {}",
             when, s.relative_density, s.overlap_margin, kDensityTolerance, advice);
     return {};
@@ -96,12 +101,14 @@ std::vector<WallTarget> wall_targets(const Simulation& sim) {
         const double area = sim.wall_pressure_area(w);
         t.pressure = area > 0.0 ? w.normal_force / area : 0.0;
         t.target = sim.wall_pressure_target(w);
-        t.scale = std::max({std::abs(t.target), std::abs(w.control.pressure_start), std::abs(w.control.pressure_end)});
+        t.scale = std::max(
+            {std::abs(t.target), std::abs(w.control.pressure_start), std::abs(w.control.pressure_end)});
         if (t.scale == 0.0)
             for (const StageConfig& st : c.stages) {
                 const auto it = st.walls.find(w.name);
                 if (it == st.walls.end() || it->second.mode != WallControl::Mode::Pressure) continue;
-                t.scale = std::max({t.scale, std::abs(it->second.pressure_start), std::abs(it->second.pressure_end)});
+                t.scale = std::max(
+                    {t.scale, std::abs(it->second.pressure_start), std::abs(it->second.pressure_end)});
             }
         const double miss = std::abs(t.pressure - t.target);
         t.off = t.scale > 0.0 && miss > kWallTargetTolerance * t.scale;

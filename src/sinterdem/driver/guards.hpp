@@ -42,10 +42,10 @@ inline constexpr double kWallTargetFailure = 0.5;
 
 struct PlausibilityState {
     double relative_density = 0.0;
-    double overlap_margin = 0.0;  // (sum V_lens + sum V_cap) / V
-    double max_pair_overlap = 0.0;  // u / r_min of the most overlapping pair
+    double overlap_margin = 0.0;            // (sum V_lens + sum V_cap) / V
+    double max_pair_overlap = 0.0;          // u / r_min of the most overlapping pair
     std::int64_t pair_i = -1, pair_j = -1;  // its ids (lower first)
-    double max_wall_overlap = 0.0;  // u / r of the most overlapping particle-wall contact
+    double max_wall_overlap = 0.0;          // u / r of the most overlapping particle-wall contact
     std::int64_t wall_particle = -1;
     std::string wall;
 };

@@ -20,8 +20,8 @@
 #include "sinterdem/analysis/stress.hpp"
 #include "sinterdem/core/constants.hpp"
 #include "sinterdem/core/error.hpp"
-#include "sinterdem/driver/checkpoint.hpp"
 #include "sinterdem/core/interrupt.hpp"
+#include "sinterdem/driver/checkpoint.hpp"
 #include "sinterdem/driver/guards.hpp"
 #include "sinterdem/driver/plausibility.hpp"
 #include "sinterdem/engine/simulation.hpp"
@@ -86,16 +86,12 @@ std::optional<std::size_t> checked_probe_stage(const Case& cs) {
 }
 
 class Runner {
-public:
+  public:
     // RESUME: the verified checkpoint of this folder to continue from (nullptr: a new run).
     // FOLDER: the output folder, claimed for this run (RunFolder::prepare).
-    Runner(const Case& c, const RunOptions& o, RunFolder folder, Clock::time_point start, std::uint64_t fingerprint,
-           const Checkpoint* resume)
-        : start_(start),
-          options_(o),
-          folder_(std::move(folder)),
-          sim_(c),
-          fingerprint_(fingerprint) {
+    Runner(const Case& c, const RunOptions& o, RunFolder folder, Clock::time_point start,
+           std::uint64_t fingerprint, const Checkpoint* resume)
+        : start_(start), options_(o), folder_(std::move(folder)), sim_(c), fingerprint_(fingerprint) {
         const auto& cs = sim_.config();
         explicit_dt_ = cs.simulation.time_step.value_or(0.0);
         total_duration_ = 0.0;
@@ -110,12 +106,14 @@ public:
             // case (punch placed by the generator) cannot be rebuilt from here.
             const bool case_lost = !std::filesystem::exists(folder_.path("case.toml"));
             if (case_lost && !c.particles.generate)
-                restored_case_ = resolved_case_text(explicit_dt_ > 0.0 ? explicit_dt_ : sim_.critical_time_step());
+                restored_case_ =
+                    resolved_case_text(explicit_dt_ > 0.0 ? explicit_dt_ : sim_.critical_time_step());
             else if (case_lost)
-                throw InputError(fmt::format("cannot resume the run in {}: its case.toml is missing (deleted?), and the "
-                                             "resolved case of a generated specimen cannot be rebuilt; put it back, "
-                                             "or start the run afresh with --force",
-                                             o.out_dir));
+                throw InputError(
+                    fmt::format("cannot resume the run in {}: its case.toml is missing (deleted?), and the "
+                                "resolved case of a generated specimen cannot be rebuilt; put it back, "
+                                "or start the run afresh with --force",
+                                o.out_dir));
             restore(*resume);
             restore_snapshots(c);
             require_snapshots();
@@ -157,13 +155,13 @@ public:
                 // The failure being reported matters more than a summary that could not be written.
             }
             if (!have_checkpoint_) throw;
-            throw RuntimeFailure(fmt::format("{}; the checkpoint of the last good state (t = {} s, step {}) is kept in {}",
-                                             e.what(), checkpoint_time_, checkpoint_steps_,
-                                             folder_.path(kCheckpointPath).string()));
+            throw RuntimeFailure(fmt::format(
+                "{}; the checkpoint of the last good state (t = {} s, step {}) is kept in {}", e.what(),
+                checkpoint_time_, checkpoint_steps_, folder_.path(kCheckpointPath).string()));
         }
     }
 
-private:
+  private:
     double wall_seconds() const {
         return wall_offset_ + std::chrono::duration<double>(Clock::now() - start_).count();
     }
@@ -184,8 +182,8 @@ private:
             // Stage start times summed in the same order as an uninterrupted run sums them.
             for (std::size_t k = 0; k < first && k < cs.stages.size(); ++k) t += cs.stages[k].duration;
             if (!options_.quiet)
-                fmt::print(stderr, "sinterdem: resuming at t = {} s (step {}) from {}\n", sim_.time(), sim_.steps(),
-                           folder_.path(kCheckpointPath).string());
+                fmt::print(stderr, "sinterdem: resuming at t = {} s (step {}) from {}\n", sim_.time(),
+                           sim_.steps(), folder_.path(kCheckpointPath).string());
         } else {
             write_resolved_case();
             open_logs();
@@ -256,15 +254,16 @@ private:
     // them.)
     bool keeps_pair_forces(bool last) const {
         // dt_: the time after the step unless it is the last.
-        return last || history_due(sim_.time() + dt_) || checkpoint_due(sim_.steps() + 1) || pending_interrupt() != 0;
+        return last || history_due(sim_.time() + dt_) || checkpoint_due(sim_.steps() + 1) ||
+               pending_interrupt() != 0;
     }
 
     // Whether a history row is due at time t, and a periodic checkpoint after step `steps` (looked
     // at every 16 steps).
     bool history_due(double t) const { return t >= next_history_ - 1e-12 * std::abs(next_history_); }
     bool checkpoint_due(std::uint64_t steps) const {
-        return steps % 16 == 0 &&
-               Clock::now() - last_checkpoint_ >= std::chrono::duration<double>(sim_.config().output.checkpoint_every);
+        return steps % 16 == 0 && Clock::now() - last_checkpoint_ >=
+                                      std::chrono::duration<double>(sim_.config().output.checkpoint_every);
     }
 
     // Every kTimeStepRefresh steps: the step taken since the last refresh (or the given one, about
@@ -273,13 +272,15 @@ private:
     void refresh_time_step() {
         const Simulation::TimeStepBounds b = sim_.time_step_bounds();
         if (dt_ > b.stability)
-            throw RuntimeFailure(fmt::format(
-                "the time step {:.6g} s exceeds the stability limit {:.6g} s of the contacts of particle {} at t = {} s "
-                "(step {}): {}",
-                dt_, b.stability, b.particle, sim_.time(), sim_.steps(),
-                explicit_dt_ > 0.0 ? "give a smaller [simulation] time_step"
-                                   : "the contacts stiffened faster than the automatic time step follows; lower "
-                                     "time_step_safety"));
+            throw RuntimeFailure(
+                fmt::format("the time step {:.6g} s exceeds the stability limit {:.6g} s of the contacts of "
+                            "particle {} at t = {} s "
+                            "(step {}): {}",
+                            dt_, b.stability, b.particle, sim_.time(), sim_.steps(),
+                            explicit_dt_ > 0.0
+                                ? "give a smaller [simulation] time_step"
+                                : "the contacts stiffened faster than the automatic time step follows; lower "
+                                  "time_step_safety"));
         // "auto" mass scaling follows the stiffness, so the step stays at its target.
         Simulation::TimeStepBounds now = b;
         if (sim_.mass_scaling_auto()) {
@@ -300,7 +301,8 @@ private:
         track_.flush();
         write_summary();
         fmt::print(stderr,
-                   "sinterdem: interrupted by {} at t = {} s (step {}); outputs so far and the checkpoint (t = {} s) are in "
+                   "sinterdem: interrupted by {} at t = {} s (step {}); outputs so far and the checkpoint (t "
+                   "= {} s) are in "
                    "{}; continue with --resume\n",
                    interrupted_by_, sim_.time(), sim_.steps(), checkpoint_time_, options_.out_dir);
         return interrupt_exit_code(signal);
@@ -408,8 +410,9 @@ private:
         const double done = std::clamp(sim_.time() / total_duration_, 0.0, 1.0);
         const double eta = done > 0.0 ? w * (1.0 - done) / done : 0.0;
         const std::string line =
-            fmt::format("stage {} ({}/{}): t = {:.6g} s, {:.1f} % done, {:.0f} s left, {} steps", cs.stages[sim_.stage()].name,
-                        sim_.stage() + 1, cs.stages.size(), sim_.time(), 100.0 * done, eta, sim_.steps());
+            fmt::format("stage {} ({}/{}): t = {:.6g} s, {:.1f} % done, {:.0f} s left, {} steps",
+                        cs.stages[sim_.stage()].name, sim_.stage() + 1, cs.stages.size(), sim_.time(),
+                        100.0 * done, eta, sim_.steps());
         if (is_tty_)
             fmt::print(stderr, "\r{:<100}", line);
         else
@@ -426,17 +429,20 @@ private:
         resolved.simulation.neighbor_skin = sim_.skin();
         // A generated specimen (specimen.csv of this folder) is named relative to the folder, where
         // the resolved case lies, so that the folder can be moved and still reruns.
-        const std::filesystem::path specimen = std::filesystem::absolute(folder_.path("specimen.csv")).lexically_normal();
+        const std::filesystem::path specimen =
+            std::filesystem::absolute(folder_.path("specimen.csv")).lexically_normal();
         if (!resolved.particles.file.empty() &&
             std::filesystem::path(resolved.particles.file).lexically_normal() == specimen)
             resolved.particles.file = "specimen.csv";
         std::string text;
         if (explicit_dt_ <= 0.0)
-            text += fmt::format("# time_step = \"auto\": {:.6g} s at the start of the run (see summary.json)\n", dt);
+            text += fmt::format(
+                "# time_step = \"auto\": {:.6g} s at the start of the run (see summary.json)\n", dt);
         if (sim_.mass_scaling_auto())
-            text += fmt::format("# mass_scaling = \"auto\": per particle, {:.6g} to {:.6g} at the start of the run (see "
-                                "summary.json)\n",
-                                sim_.mass_scaling_min(), sim_.mass_scaling());
+            text += fmt::format(
+                "# mass_scaling = \"auto\": per particle, {:.6g} to {:.6g} at the start of the run (see "
+                "summary.json)\n",
+                sim_.mass_scaling_min(), sim_.mass_scaling());
         return text + case_to_toml(resolved);
     }
 
@@ -448,7 +454,8 @@ private:
     static std::string stage_checkpoint_path(std::size_t stage) {
         return fmt::format("checkpoint/stage-{}.bin", stage);
     }
-    static constexpr const char* kSnapshotFiles[] = {"particles.csv", "particles.vtu", "necks.csv", "necks.vtu"};
+    static constexpr const char* kSnapshotFiles[] = {"particles.csv", "particles.vtu", "necks.csv",
+                                                     "necks.vtu"};
     bool snapshot_complete(const std::string& stage) const {
         for (const char* name : kSnapshotFiles)
             if (!std::filesystem::exists(folder_.path("snapshots/" + stage + "/" + name))) return false;
@@ -483,8 +490,10 @@ private:
                 const std::filesystem::path p = folder_.path("snapshots/" + stage + "/" + name);
                 if (!std::filesystem::exists(p))
                     throw InputError(fmt::format(
-                        "cannot resume the run in {}: {}, written at the end of the finished stage '{}', is missing "
-                        "(deleted?) and so is that stage end's checkpoint {}; put it back, or start the run afresh "
+                        "cannot resume the run in {}: {}, written at the end of the finished stage '{}', is "
+                        "missing "
+                        "(deleted?) and so is that stage end's checkpoint {}; put it back, or start the run "
+                        "afresh "
                         "with --force",
                         options_.out_dir, p.string(), stage, stage_checkpoint_path(stage_index(stage))));
             }
@@ -499,7 +508,8 @@ private:
     void open_logs() {
         std::string header =
             "time,step,stage,temperature,relative_density,sxx,syy,szz,sxy,sxz,syz,sxx_sint,syy_sint,szz_sint,"
-            "sxx_ve,syy_ve,szz_ve,kinetic_energy,contacts,necks,time_step,elastic_energy,kinetic_elastic_ratio,"
+            "sxx_ve,syy_ve,szz_ve,kinetic_energy,contacts,necks,time_step,elastic_energy,kinetic_elastic_"
+            "ratio,"
             "unbalanced_force_ratio";
         for (const auto& w : sim_.walls()) header += fmt::format(",{}_pressure,{}_position", w.name, w.name);
         header += ",rve";
@@ -520,7 +530,8 @@ private:
         csv_append(row, std::string_view(sim_.config().stages[sim_.stage()].name));
         csv_append(row, sim_.temperature());
         csv_append(row, sim_.solid_volume() / sim_.rve_volume());
-        for (auto [r, c] : {std::pair{0, 0}, {1, 1}, {2, 2}, {0, 1}, {0, 2}, {1, 2}}) csv_append(row, t.m[r][c]);
+        for (auto [r, c] : {std::pair{0, 0}, {1, 1}, {2, 2}, {0, 1}, {0, 2}, {1, 2}})
+            csv_append(row, t.m[r][c]);
         for (int d = 0; d < 3; ++d) csv_append(row, s.sintering.m[d][d]);
         for (int d = 0; d < 3; ++d) csv_append(row, s.viscoelastic.m[d][d]);
         csv_append(row, sim_.kinetic_energy());
@@ -580,13 +591,14 @@ private:
         stage_max_ratio_ = last_ratio_;
         stage_max_unbalanced_ = last_unbalanced_;
         if (stage_max_ratio_ > kMaxKineticElasticRatio || stage_max_unbalanced_ > kMaxUnbalancedForceRatio) {
-            fmt::print(stderr,
-                       "sinterdem: WARNING: stage '{}' did not end quasi-static: kinetic/elastic energy {:.3g} "
-                       "(limit {:.0e}), unbalanced-force ratio {:.3g} (limit {:.0e}); inertia of the scaled "
-                       "masses (mass scaling {:.3g}) may distort the results. Lower mass_scaling or give a smaller "
-                       "time_step with mass_scaling = \"auto\".\n",
-                       stage, stage_max_ratio_, kMaxKineticElasticRatio, stage_max_unbalanced_,
-                       kMaxUnbalancedForceRatio, sim_.mass_scaling());
+            fmt::print(
+                stderr,
+                "sinterdem: WARNING: stage '{}' did not end quasi-static: kinetic/elastic energy {:.3g} "
+                "(limit {:.0e}), unbalanced-force ratio {:.3g} (limit {:.0e}); inertia of the scaled "
+                "masses (mass scaling {:.3g}) may distort the results. Lower mass_scaling or give a smaller "
+                "time_step with mass_scaling = \"auto\".\n",
+                stage, stage_max_ratio_, kMaxKineticElasticRatio, stage_max_unbalanced_,
+                kMaxUnbalancedForceRatio, sim_.mass_scaling());
             quasi_static_violations_.push_back(stage);
         }
         stage_max_ratio_ = stage_max_unbalanced_ = 0.0;
@@ -604,16 +616,21 @@ private:
         }
         nlohmann::json& j = plausibility_;
         if (j.is_null())
-            j = {{"max_pair_overlap", 0.0}, {"max_wall_overlap", 0.0}, {"max_relative_density", 0.0},
-                 {"limits", {{"pair_overlap", kMaxPairOverlap}, {"wall_overlap", kMaxWallOverlap},
-                             {"density_tolerance", kDensityTolerance}}}};
+            j = {{"max_pair_overlap", 0.0},
+                 {"max_wall_overlap", 0.0},
+                 {"max_relative_density", 0.0},
+                 {"limits",
+                  {{"pair_overlap", kMaxPairOverlap},
+                   {"wall_overlap", kMaxWallOverlap},
+                   {"density_tolerance", kDensityTolerance}}}};
         if (st.max_pair_overlap > j["max_pair_overlap"].get<double>()) {
             j["max_pair_overlap"] = st.max_pair_overlap;
             j["max_pair_overlap_at"] = {{"time", sim_.time()}, {"particles", {st.pair_i, st.pair_j}}};
         }
         if (st.max_wall_overlap > j["max_wall_overlap"].get<double>()) {
             j["max_wall_overlap"] = st.max_wall_overlap;
-            j["max_wall_overlap_at"] = {{"time", sim_.time()}, {"particle", st.wall_particle}, {"wall", st.wall}};
+            j["max_wall_overlap_at"] = {
+                {"time", sim_.time()}, {"particle", st.wall_particle}, {"wall", st.wall}};
         }
         if (st.relative_density > j["max_relative_density"].get<double>()) {
             j["max_relative_density"] = st.relative_density;
@@ -630,12 +647,17 @@ private:
         for (const WallTarget& t : wall_targets(sim_)) {
             if (!t.off) continue;
             const std::string what = fmt::format(
-                "wall '{}' ends stage '{}' at {:.4g} Pa against its target {:.4g} Pa (t = {} s; tolerance {} of "
+                "wall '{}' ends stage '{}' at {:.4g} Pa against its target {:.4g} Pa (t = {} s; tolerance {} "
+                "of "
                 "{:.4g} Pa)",
-                t.wall, stage, t.pressure, t.target, sim_.time(), t.far ? kWallTargetFailure : kWallTargetTolerance,
-                t.scale);
-            walls_off_target_.push_back({{"stage", stage}, {"wall", t.wall}, {"pressure", t.pressure},
-                                         {"target", t.target}, {"scale", t.scale}, {"failed", t.far}});
+                t.wall, stage, t.pressure, t.target, sim_.time(),
+                t.far ? kWallTargetFailure : kWallTargetTolerance, t.scale);
+            walls_off_target_.push_back({{"stage", stage},
+                                         {"wall", t.wall},
+                                         {"pressure", t.pressure},
+                                         {"target", t.target},
+                                         {"scale", t.scale},
+                                         {"failed", t.far}});
             if (std::find(quasi_static_violations_.begin(), quasi_static_violations_.end(), stage) ==
                 quasi_static_violations_.end())
                 quasi_static_violations_.push_back(stage);
@@ -646,10 +668,12 @@ private:
             fmt::print(stderr, "sinterdem: WARNING: {}: the stage did not end quasi-static.\n", what);
         }
         if (!far.empty())
-            throw RuntimeFailure(fmt::format(
-                "{}: the load is not applied; the wall's speed is capped at {} mean particle radii per servo time "
-                "(docs/design.md): lower mass_scaling, lengthen the stage, or bring the wall closer to the specimen",
-                far, 1e-3));
+            throw RuntimeFailure(
+                fmt::format("{}: the load is not applied; the wall's speed is capped at {} mean particle "
+                            "radii per servo time "
+                            "(docs/design.md): lower mass_scaling, lengthen the stage, or bring the wall "
+                            "closer to the specimen",
+                            far, 1e-3));
     }
 
     void write_track_rows() {
@@ -679,10 +703,11 @@ private:
         std::iota(order.begin(), order.end(), std::size_t{0});
         std::sort(order.begin(), order.end(), [&](auto a, auto b) { return p.id[a] < p.id[b]; });
 
-        std::string csv = "id,material,x,y,z,radius,vx,vy,vz,wx,wy,wz,sxx,syy,szz,sxy,sxz,syz,hydrostatic,von_mises\n";
+        std::string csv =
+            "id,material,x,y,z,radius,vx,vy,vz,wx,wy,wz,sxx,syy,szz,sxy,sxz,syz,hydrostatic,von_mises\n";
         std::vector<Vec3> points;
-        VtuField f_radius{"radius", 1, {}}, f_vel{"velocity", 3, {}}, f_stress{"stress", 9, {}}, f_hyd{"hydrostatic", 1, {}},
-            f_vm{"von_mises", 1, {}};
+        VtuField f_radius{"radius", 1, {}}, f_vel{"velocity", 3, {}}, f_stress{"stress", 9, {}},
+            f_hyd{"hydrostatic", 1, {}}, f_vm{"von_mises", 1, {}};
         VtuIntField f_mat{"material", 1, {}}, f_id{"id", 1, {}};
         std::map<std::string, std::vector<double>> hyd_by_material;
         std::vector<double> hyd_all;
@@ -695,7 +720,8 @@ private:
             csv_append(csv, p.radius[i]);
             for (int k = 0; k < 3; ++k) csv_append(csv, p.v[i][k]);
             for (int k = 0; k < 3; ++k) csv_append(csv, p.w[i][k]);
-            for (auto [r, c] : {std::pair{0, 0}, {1, 1}, {2, 2}, {0, 1}, {0, 2}, {1, 2}}) csv_append(csv, s.m[r][c]);
+            for (auto [r, c] : {std::pair{0, 0}, {1, 1}, {2, 2}, {0, 1}, {0, 2}, {1, 2}})
+                csv_append(csv, s.m[r][c]);
             csv_append(csv, h);
             csv_append(csv, vm);
             csv += '\n';
@@ -730,7 +756,8 @@ private:
         std::string necks = "i,j,neck_radius,sigma_sint,sigma_ve,sigma_total,population\n";
         std::vector<double> active_sint, active_ve, active_tot;
         std::vector<std::array<std::int64_t, 2>> lines;
-        VtuField n_a{"neck_radius", 1, {}}, n_sint{"sigma_sint", 1, {}}, n_ve{"sigma_ve", 1, {}}, n_tot{"sigma_total", 1, {}};
+        VtuField n_a{"neck_radius", 1, {}}, n_sint{"sigma_sint", 1, {}}, n_ve{"sigma_ve", 1, {}},
+            n_tot{"sigma_total", 1, {}};
         // necks.vtu's population: the NeckPopulation code, 1 active, 2 equilibrium, 3 bond.
         VtuIntField n_pop{"population", 1, {}};
         for (std::size_t k = 0; k < pl.size(); ++k) {
@@ -774,7 +801,8 @@ private:
         nlohmann::json hyd;
         hyd["all"] = stats_json(sample_statistics(hyd_all));
         for (const auto& m : mats)
-            if (hyd_by_material.count(m.name)) hyd[m.name] = stats_json(sample_statistics(hyd_by_material[m.name]));
+            if (hyd_by_material.count(m.name))
+                hyd[m.name] = stats_json(sample_statistics(hyd_by_material[m.name]));
         snap["particle_hydrostatic"] = hyd;
         snap["neck_stress"] = {{"total", stats_json(sample_statistics(n_tot.values))},
                                {"sintering", stats_json(sample_statistics(n_sint.values))},
@@ -823,10 +851,11 @@ private:
         j["mass_scaling_mode"] = sim_.mass_scaling_auto() ? "auto" : "fixed";
         j["quasi_static"] = {{"max_kinetic_elastic_ratio", max_ratio_},
                              {"max_unbalanced_force_ratio", max_unbalanced_},
-                             {"limits", {{"kinetic_elastic_ratio", kMaxKineticElasticRatio},
-                                         {"unbalanced_force_ratio", kMaxUnbalancedForceRatio},
-                                         {"wall_target", kWallTargetTolerance},
-                                         {"wall_target_failure", kWallTargetFailure}}},
+                             {"limits",
+                              {{"kinetic_elastic_ratio", kMaxKineticElasticRatio},
+                               {"unbalanced_force_ratio", kMaxUnbalancedForceRatio},
+                               {"wall_target", kWallTargetTolerance},
+                               {"wall_target_failure", kWallTargetFailure}}},
                              {"stages_exceeding_limits", quasi_static_violations_},
                              {"walls_off_target", walls_off_target_}};
         if (!plausibility_.is_null()) j["plausibility"] = plausibility_;
@@ -894,22 +923,26 @@ int run_case(const Case& c, const RunOptions& options) {
         // The advice must not send the user back here: a folder holding that run's files needs --force.
         if (!std::filesystem::exists(std::filesystem::symlink_status(cp, ec)) &&
             RunFolder::holds_results(options.out_dir))
-            throw InputError(fmt::format("cannot resume: there is no checkpoint {} (the run in {} stopped before "
-                                         "writing one); start it afresh with --force instead of --resume, which "
-                                         "removes only the files that run wrote",
-                                         cp.string(), options.out_dir));
+            throw InputError(
+                fmt::format("cannot resume: there is no checkpoint {} (the run in {} stopped before "
+                            "writing one); start it afresh with --force instead of --resume, which "
+                            "removes only the files that run wrote",
+                            cp.string(), options.out_dir));
         checkpoint = read_checkpoint(cp);
         if (checkpoint->fingerprint != fingerprint)
-            throw InputError(fmt::format(
-                "cannot resume the run in {}: its checkpoint was written for another case (the resolved case or its "
-                "particles differ from {}); resume with the case file and --set options the run was started with, or "
-                "start afresh with --force",
-                options.out_dir, c.path));
+            throw InputError(
+                fmt::format("cannot resume the run in {}: its checkpoint was written for another case (the "
+                            "resolved case or its "
+                            "particles differ from {}); resume with the case file and --set options the run "
+                            "was started with, or "
+                            "start afresh with --force",
+                            options.out_dir, c.path));
         if (checkpoint->program_version != SINTERDEM_VERSION && !options.quiet)
-            fmt::print(stderr,
-                       "sinterdem: WARNING: the checkpoint was written by sinterdem {}, this is {}; the results may "
-                       "differ in the last bits from an uninterrupted run\n",
-                       checkpoint->program_version, SINTERDEM_VERSION);
+            fmt::print(
+                stderr,
+                "sinterdem: WARNING: the checkpoint was written by sinterdem {}, this is {}; the results may "
+                "differ in the last bits from an uninterrupted run\n",
+                checkpoint->program_version, SINTERDEM_VERSION);
     }
     // The inputs of a new run must survive it: the folder guard refuses to replace or delete them.
     std::vector<RunInput> inputs;
@@ -920,8 +953,9 @@ int run_case(const Case& c, const RunOptions& options) {
         // The run being resumed generated its specimen: build the simulation from specimen.csv as
         // it did; the checkpoint then supplies the state (including the placed punch).
         Case g = c;
-        g.particles.file =
-            std::filesystem::absolute(std::filesystem::path(options.out_dir) / "specimen.csv").lexically_normal().string();
+        g.particles.file = std::filesystem::absolute(std::filesystem::path(options.out_dir) / "specimen.csv")
+                               .lexically_normal()
+                               .string();
         g.particles.records = read_particle_file(g.particles.file);
         RunFolder folder = RunFolder::prepare(options.out_dir, false, true);
         Runner runner(g, options, std::move(folder), Clock::now(), fingerprint, &*checkpoint);
@@ -934,13 +968,16 @@ int run_case(const Case& c, const RunOptions& options) {
         RunFolder folder = RunFolder::prepare(options.out_dir, options.force, options.resume, inputs);
         GeneratedSpecimen g = generate_specimen(c, !options.quiet);
         g.updated_case.particles.file =
-            std::filesystem::absolute(std::filesystem::path(options.out_dir) / "specimen.csv").lexically_normal().string();
+            std::filesystem::absolute(std::filesystem::path(options.out_dir) / "specimen.csv")
+                .lexically_normal()
+                .string();
         Runner runner(g.updated_case, options, std::move(folder), start, fingerprint, nullptr);
         runner.attach_specimen(g);
         return runner.run();
     }
     RunFolder folder = RunFolder::prepare(options.out_dir, options.force, options.resume, inputs);
-    Runner runner(c, options, std::move(folder), Clock::now(), fingerprint, checkpoint ? &*checkpoint : nullptr);
+    Runner runner(c, options, std::move(folder), Clock::now(), fingerprint,
+                  checkpoint ? &*checkpoint : nullptr);
     return runner.run();
 }
 

@@ -13,7 +13,7 @@ struct RunOptions {
     std::optional<int> threads;  // overrides [simulation].threads
     bool force = false;
     bool resume = false;
-    bool quiet = false;          // no progress lines
+    bool quiet = false;  // no progress lines
 };
 
 // Returns the process exit code; throws InputError / RuntimeFailure for the caller to report.

@@ -9,10 +9,10 @@
 
 #include <omp.h>
 
-#include "sinterdem/core/parallel.hpp"
 #include <cmath>
 #include <limits>
 #include <numeric>
+#include "sinterdem/core/parallel.hpp"
 
 #include <fmt/format.h>
 
@@ -97,7 +97,9 @@ Simulation::ForceBalance Simulation::force_balance() const {
 }
 
 void Simulation::fail_non_finite() const {
-    const auto finite = [](const Vec3& a) { return std::isfinite(a.x) && std::isfinite(a.y) && std::isfinite(a.z); };
+    const auto finite = [](const Vec3& a) {
+        return std::isfinite(a.x) && std::isfinite(a.y) && std::isfinite(a.z);
+    };
     const std::size_t n = p_.size(), nw = walls_.size();
     // The lowest id among the bad particles, so the message does not depend on the storage order.
     std::size_t bad = n;
@@ -110,11 +112,12 @@ void Simulation::fail_non_finite() const {
         std::size_t fastest = 0;
         for (std::size_t i = 1; i < n; ++i)
             if (norm2(p_.v[i]) + norm2(p_.w[i]) > norm2(p_.v[fastest]) + norm2(p_.w[fastest])) fastest = i;
-        throw RuntimeFailure(fmt::format(
-            "particle {} has a velocity of {:.3g} m/s and an angular velocity of {:.3g} rad/s at t = {} s (step {}): "
-            "the time step is too large for the contact stiffness, or the input is unstable",
-            n > 0 ? p_.id[fastest] : -1, n > 0 ? norm(p_.v[fastest]) : 0.0, n > 0 ? norm(p_.w[fastest]) : 0.0, time_,
-            steps_));
+        throw RuntimeFailure(
+            fmt::format("particle {} has a velocity of {:.3g} m/s and an angular velocity of {:.3g} rad/s at "
+                        "t = {} s (step {}): "
+                        "the time step is too large for the contact stiffness, or the input is unstable",
+                        n > 0 ? p_.id[fastest] : -1, n > 0 ? norm(p_.v[fastest]) : 0.0,
+                        n > 0 ? norm(p_.w[fastest]) : 0.0, time_, steps_));
     }
     const std::size_t i = bad;
     const char* what = !finite(p_.x[i])   ? "position"
@@ -130,7 +133,8 @@ void Simulation::fail_non_finite() const {
     };
     for (std::uint32_t k = pairs_.begin[i]; k < pairs_.begin[i + 1]; ++k) pair_culprit(k);
     const PairList& pl = pairs();
-    for (std::uint32_t s = pl.as_partner_begin[i]; s < pl.as_partner_begin[i + 1]; ++s) pair_culprit(pl.as_partner[s]);
+    for (std::uint32_t s = pl.as_partner_begin[i]; s < pl.as_partner_begin[i + 1]; ++s)
+        pair_culprit(pl.as_partner[s]);
     for (std::size_t wl = 0; wl < nw && culprit.empty(); ++wl)
         if (wc_.touching[i * nw + wl] && !finite(wc_.force[i * nw + wl]))
             culprit = fmt::format("; the force of its contact with wall '{}' is not finite", walls_[wl].name);
@@ -265,13 +269,13 @@ double Simulation::specimen_volume() const {
     if (!(rve_reference_volume_ > 0.0) || rve_reference_id_.size() != n || n < 4) return walls_volume();
     // F = (sum dx dX^T)(sum dX dX^T)^-1 over the centres, dX and dx about their means.
     const Vec3 x0 = rve_reference_x_[0];
-    const Mat3 f = fit_affine(n, [&](std::size_t i) {
-                       const auto it =
-                           std::lower_bound(rve_reference_id_.begin(), rve_reference_id_.end(), p_.id[i]);
-                       return AffinePoint{
-                           1.0, rve_reference_x_[static_cast<std::size_t>(it - rve_reference_id_.begin())] - x0,
-                           p_.x[i] - x0};
-                   }).gradient;
+    const Mat3 f =
+        fit_affine(n, [&](std::size_t i) {
+            const auto it = std::lower_bound(rve_reference_id_.begin(), rve_reference_id_.end(), p_.id[i]);
+            return AffinePoint{
+                1.0, rve_reference_x_[static_cast<std::size_t>(it - rve_reference_id_.begin())] - x0,
+                p_.x[i] - x0};
+        }).gradient;
     const auto& m = f.m;
     const double det = m[0][0] * (m[1][1] * m[2][2] - m[1][2] * m[2][1]) -
                        m[0][1] * (m[1][0] * m[2][2] - m[1][2] * m[2][0]) +

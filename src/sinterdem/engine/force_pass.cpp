@@ -8,10 +8,10 @@
 
 #include <omp.h>
 
-#include "sinterdem/core/parallel.hpp"
 #include <cmath>
 #include <limits>
 #include <numeric>
+#include "sinterdem/core/parallel.hpp"
 
 #include <fmt/format.h>
 
@@ -65,7 +65,8 @@ double Simulation::compute_forces(bool kick, double half_dt, bool keep_pair_forc
     // The constants of the neck laws per pair of materials follow s D_eff and s, which change with
     // the temperature (update_temperature) and are also restored from a checkpoint.
     for (std::size_t k = 0; k < sintering_.size(); ++k)
-        if (sintering_[k] && (neck_constants_[k].d_eff != d_eff_[k] || neck_constants_[k].activation != activation_[k]))
+        if (sintering_[k] &&
+            (neck_constants_[k].d_eff != d_eff_[k] || neck_constants_[k].activation != activation_[k]))
             neck_constants_[k] = make_neck_constants(*sintering_[k], d_eff_[k], activation_[k]);
     const NeckConstants* neck_constants = neck_constants_.data();
 
@@ -98,8 +99,9 @@ double Simulation::compute_forces(bool kick, double half_dt, bool keep_pair_forc
     const bool uniform_params = uniform_pair_params_;
     // Layers whose pairs are all frictional can take the vector sweep (frictional_sweep.hpp), when
     // no pair of materials sinters at this temperature.
-    const bool vector_sweep = frictional_sweep_available() &&
-                       std::none_of(sintering_active_.begin(), sintering_active_.end(), [](std::uint8_t a) { return a != 0; });
+    const bool vector_sweep =
+        frictional_sweep_available() && std::none_of(sintering_active_.begin(), sintering_active_.end(),
+                                                     [](std::uint8_t a) { return a != 0; });
     KinematicRow* const kin = kin_.data();
     // The rows are fresh when advance() has just written them and nothing has moved the particles
     // or changed their radii since; they serve one pass.
@@ -109,20 +111,21 @@ double Simulation::compute_forces(bool kick, double half_dt, bool keep_pair_forc
     // arrays are needed to fill the rows again, by the walls and by the pair-by-pair path.
     if (contact_velocities_in_rows_ && (refresh_kin || nw > 0 || !vector_sweep || !all_frictional(pc_.state)))
         sync_contact_velocities();
-    FrictionalSweep frictional{kin, mat, params, nm, uniform_params, owner, partner, image, shift,
-                               pc_touching, pc_tangential, pc_force, pc_elastic, keep_pair_forces, sums, torque_late};
+    FrictionalSweep frictional{
+        kin,         mat,           params,   nm,         uniform_params,   owner, partner,    image, shift,
+        pc_touching, pc_tangential, pc_force, pc_elastic, keep_pair_forces, sums,  torque_late};
     double z = 0.0;
     // Each thread has its own copies of the pointers (firstprivate): shared ones would be read
     // through the outlined region's argument block after every store.
-#pragma omp parallel if (n >= kParallelMin)                                                                  \
-    firstprivate(x, v, w, rad, inv_m, mat, begin, partner, owner, image, shift, params, nm, neck_constants, layer, layers, sums, \
-                     torque_late, pc_touching, pc_state, pc_tangential, pc_force, pc_elastic, active, uniform_params, dt, \
-                     vector_sweep, frictional, kin, refresh_kin)
+#pragma omp parallel if (n >= kParallelMin)                                                                 \
+    firstprivate(x, v, w, rad, inv_m, mat, begin, partner, owner, image, shift, params, nm, neck_constants, \
+                 layer, layers, sums, torque_late, pc_touching, pc_state, pc_tangential, pc_force,          \
+                 pc_elastic, active, uniform_params, dt, vector_sweep, frictional, kin, refresh_kin)
     {
         // Adds a contact's force F on i (and -F on j) and its torques; a late pair keeps j's torque
         // for pass 2 (its force is the pair's).
-        auto apply = [&](std::uint32_t k, std::uint32_t i, std::uint32_t j, bool late, const Vec3& fk, const Vec3& ti,
-                         const Vec3& tj) {
+        auto apply = [&](std::uint32_t k, std::uint32_t i, std::uint32_t j, bool late, const Vec3& fk,
+                         const Vec3& ti, const Vec3& tj) {
             sums[i].add(fk, ti);
             if (late) {
                 torque_late[k] = tj;
@@ -424,18 +427,19 @@ double Simulation::compute_forces(bool kick, double half_dt, bool keep_pair_forc
                     if (neck_count == NeckBatch::kSize || waiting_count == kMaxWaiting) apply_waiting();
                     continue;
                 }
-                const PairKinematics g = pair_kinematics(d.x, d.y, d.z, dist2, ri, rj, dv.x, dv.y, dv.z, wi.x, wi.y,
-                                                         wi.z, wj.x, wj.y, wj.z, inv_mi, inv_m[j]);
+                const PairKinematics g = pair_kinematics(d.x, d.y, d.z, dist2, ri, rj, dv.x, dv.y, dv.z, wi.x,
+                                                         wi.y, wi.z, wj.x, wj.y, wj.z, inv_mi, inv_m[j]);
                 const Vec3 nrm{g.nx, g.ny, g.nz};
                 Vec3& hist = pc_tangential[k];
                 rotate_history_into_plane(hist, nrm);
-                carry_shear_history(previous, state, pc_touching[k] != 0, pp.g_star, g.r_star, g.overlap, hist);
+                carry_shear_history(previous, state, pc_touching[k] != 0, pp.g_star, g.r_star, g.overlap,
+                                    hist);
                 const ContactForce cf =
-                    state == kNeck
-                        ? NeckLaw::evaluate({pp, *sintering_[pair], neck_constants[pair]}, g, dt,
-                                            {hist, pc_.viscous_overlap[k], pc_.neck_radius[k], pc_.equilibrium[k]})
-                        : BondLaw::evaluate({pp, sintering_[pair]->neck_elasticity}, g, dt,
-                                            {hist, pc_.viscous_overlap[k], pc_.neck_radius[k]});
+                    state == kNeck ? NeckLaw::evaluate({pp, *sintering_[pair], neck_constants[pair]}, g, dt,
+                                                       {hist, pc_.viscous_overlap[k], pc_.neck_radius[k],
+                                                        pc_.equilibrium[k]})
+                                   : BondLaw::evaluate({pp, sintering_[pair]->neck_elasticity}, g, dt,
+                                                       {hist, pc_.viscous_overlap[k], pc_.neck_radius[k]});
                 const Vec3& ft = cf.tangential;
                 const double fn_total = cf.normal_total, fn_elastic = cf.normal_elastic,
                              fn_sintering = cf.normal_sintering;
@@ -519,7 +523,8 @@ double Simulation::compute_forces(bool kick, double half_dt, bool keep_pair_forc
                     const NormalForce fn = kelvin_voigt_normal(pp, rad[i], m_star, geo.overlap, -vn);
                     Vec3& hist = wc_.tangential[c];
                     rotate_history_into_plane(hist, geo.n);
-                    const Vec3 ft = mindlin_coulomb_tangential(pp, rad[i], m_star, geo.overlap, fn.total, vt, dt, hist);
+                    const Vec3 ft =
+                        mindlin_coulomb_tangential(pp, rad[i], m_star, geo.overlap, fn.total, vt, dt, hist);
                     const Vec3 fw = ft - fn.total * geo.n;
                     fi += fw;
                     ti += lever * cross(geo.n, ft);

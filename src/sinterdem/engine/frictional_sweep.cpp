@@ -9,16 +9,18 @@
 namespace sdem {
 
 namespace {
-using SweepFn = void(const FrictionalSweep&, FrictionalBatch&, std::uint32_t, std::uint32_t, std::uint32_t, double);
+using SweepFn = void(const FrictionalSweep&, FrictionalBatch&, std::uint32_t, std::uint32_t, std::uint32_t,
+                     double);
 
-[[noreturn]] void no_sweep(const FrictionalSweep&, FrictionalBatch&, std::uint32_t, std::uint32_t, std::uint32_t,
-                           double) {
+[[noreturn]] void no_sweep(const FrictionalSweep&, FrictionalBatch&, std::uint32_t, std::uint32_t,
+                           std::uint32_t, double) {
     throw std::logic_error("sweep_frictional_pairs: the vector sweep needs AVX-512");
 }
 }  // namespace
 
 bool frictional_sweep_available() {
-    return simd::pick<SweepFn>(nullptr, nullptr, SDEM_SIMD_VARIANT(detail::sweep_frictional_pairs_avx512)) != nullptr;
+    return simd::pick<SweepFn>(nullptr, nullptr, SDEM_SIMD_VARIANT(detail::sweep_frictional_pairs_avx512)) !=
+           nullptr;
 }
 
 void sweep_frictional_pairs(const FrictionalSweep& s, FrictionalBatch& batch, std::uint32_t k_begin,

@@ -51,7 +51,8 @@ struct alignas(32) KinematicRow {
     Vec3 angular_velocity() const { return {w[0], w[1], w[2]}; }
 };
 
-inline KinematicRow kinematic_row(const Vec3& x, double radius, const Vec3& v, double inv_mass, const Vec3& w) {
+inline KinematicRow kinematic_row(const Vec3& x, double radius, const Vec3& v, double inv_mass,
+                                  const Vec3& w) {
     return {{x.x, x.y, x.z, radius}, {v.x, v.y, v.z, inv_mass}, {w.x, w.y, w.z, 0.0}};
 }
 

@@ -2,8 +2,8 @@
 // (cmake/SinterdemIsa.cmake) and called only on processors that have it. Nothing with external
 // linkage from a header here (src/sinterdem/simd/README.md): the transposes and masked loads come
 // from simd/avx512.hpp, the law from its AVX-512 build.
-#include "sinterdem/simd/avx512.hpp"
 #include "sinterdem/engine/frictional_sweep.hpp"
+#include "sinterdem/simd/avx512.hpp"
 
 namespace sdem::detail {
 
@@ -55,10 +55,11 @@ void sweep_frictional_pairs_avx512(const FrictionalSweep& s, FrictionalBatch& b,
             transpose_8x4(row_wi, wix, wiy, wiz, inv_mi);
             transpose_8x4(row_wj, wjx, wjy, wjz, inv_mj);
             // |d|^2 = (dx dx + dy dy) + dz dz; a contact unless |d|^2 >= (r_i + r_j)^2 (so NaN is one).
-            const __m512d dist2 =
-                _mm512_add_pd(_mm512_add_pd(_mm512_mul_pd(dx, dx), _mm512_mul_pd(dy, dy)), _mm512_mul_pd(dz, dz));
+            const __m512d dist2 = _mm512_add_pd(_mm512_add_pd(_mm512_mul_pd(dx, dx), _mm512_mul_pd(dy, dy)),
+                                                _mm512_mul_pd(dz, dz));
             const __m512d rsum = _mm512_add_pd(ri, rj);
-            const __mmask8 touching = _mm512_cmp_pd_mask(dist2, _mm512_mul_pd(rsum, rsum), _CMP_NGE_UQ) & valid;
+            const __mmask8 touching =
+                _mm512_cmp_pd_mask(dist2, _mm512_mul_pd(rsum, rsum), _CMP_NGE_UQ) & valid;
             touch |= std::uint32_t{touching} << l0;
             _mm512_store_pd(b.dx + l0, dx);
             _mm512_store_pd(b.dy + l0, dy);
@@ -115,16 +116,24 @@ void sweep_frictional_pairs_avx512(const FrictionalSweep& s, FrictionalBatch& b,
         }
         // Each pair's row for its i (F, T_i) and for its j (-F, T_j), then the sums, in pair order,
         // of the touching pairs only: x + (-F) is x - F to the bit.
-        alignas(64) double row_i[FrictionalBatch::kSize][8], row_j[FrictionalBatch::kSize][8];  // not zero-filled
+        alignas(64) double row_i[FrictionalBatch::kSize][8],
+            row_j[FrictionalBatch::kSize][8];  // not zero-filled
         const __m512d zero = _mm512_setzero_pd(), sign = _mm512_set1_pd(-0.0);
         for (int g = 0; g < kGroups && g * kLanes < nb; ++g) {
             const int l0 = g * kLanes;
-            const __m512d fx = _mm512_load_pd(b.fx + l0), fy = _mm512_load_pd(b.fy + l0), fz = _mm512_load_pd(b.fz + l0);
-            const __m512d on_i[8] = {fx, fy, fz, zero, _mm512_load_pd(b.tix + l0), _mm512_load_pd(b.tiy + l0),
-                                     _mm512_load_pd(b.tiz + l0), zero};
-            const __m512d on_j[8] = {_mm512_xor_pd(fx, sign), _mm512_xor_pd(fy, sign), _mm512_xor_pd(fz, sign), zero,
-                                     _mm512_load_pd(b.tjx + l0), _mm512_load_pd(b.tjy + l0),
-                                     _mm512_load_pd(b.tjz + l0), zero};
+            const __m512d fx = _mm512_load_pd(b.fx + l0), fy = _mm512_load_pd(b.fy + l0),
+                          fz = _mm512_load_pd(b.fz + l0);
+            const __m512d on_i[8] = {fx,
+                                     fy,
+                                     fz,
+                                     zero,
+                                     _mm512_load_pd(b.tix + l0),
+                                     _mm512_load_pd(b.tiy + l0),
+                                     _mm512_load_pd(b.tiz + l0),
+                                     zero};
+            const __m512d on_j[8] = {
+                _mm512_xor_pd(fx, sign),    _mm512_xor_pd(fy, sign),    _mm512_xor_pd(fz, sign),    zero,
+                _mm512_load_pd(b.tjx + l0), _mm512_load_pd(b.tjy + l0), _mm512_load_pd(b.tjz + l0), zero};
             __m512d rows[8];
             transpose_8x8(on_i, rows);
             for (int p = 0; p < kLanes; ++p) _mm512_store_pd(row_i[l0 + p], rows[p]);

@@ -8,10 +8,10 @@
 
 #include <omp.h>
 
-#include "sinterdem/core/parallel.hpp"
 #include <cmath>
 #include <limits>
 #include <numeric>
+#include "sinterdem/core/parallel.hpp"
 
 #include <fmt/format.h>
 
@@ -61,10 +61,13 @@ void Simulation::choose_mass_scaling() {
 double Simulation::rayleigh_mass_scale(std::size_t i) const {
     const MaterialConfig& m = particle_material(i);
     const double g = m.young_modulus / (2.0 * (1.0 + m.poisson_ratio));
-    const double rayleigh = kPi * p_.radius0[i] * std::sqrt(m.density / g) / (0.1631 * m.poisson_ratio + 0.8766);
-    const double ratio = auto_target_step_ / (std::min(case_.simulation.time_step_safety,
-                                                       kDampedStepFraction * damped_step_ratio(zeta_of_material_[p_.material[i]])) *
-                                              rayleigh);
+    const double rayleigh =
+        kPi * p_.radius0[i] * std::sqrt(m.density / g) / (0.1631 * m.poisson_ratio + 0.8766);
+    const double ratio =
+        auto_target_step_ /
+        (std::min(case_.simulation.time_step_safety,
+                  kDampedStepFraction * damped_step_ratio(zeta_of_material_[p_.material[i]])) *
+         rayleigh);
     return std::max(1.0, ratio * ratio);
 }
 

@@ -9,10 +9,10 @@
 
 #include <omp.h>
 
-#include "sinterdem/core/parallel.hpp"
 #include <cmath>
 #include <limits>
 #include <numeric>
+#include "sinterdem/core/parallel.hpp"
 
 #include <fmt/format.h>
 
@@ -121,7 +121,8 @@ void Simulation::rebuild() {
             const std::uint32_t lo = std::min(a, b), hi = std::max(a, b);
             std::uint32_t q = have_old ? old.begin[lo] : 0;
             const std::uint32_t q_end = have_old ? old.begin[lo + 1] : 0;
-            while (q < q_end && !(old.partner[q] == hi && (oc.touching[q] || oc.state[q] != kFrictional))) ++q;
+            while (q < q_end && !(old.partner[q] == hi && (oc.touching[q] || oc.state[q] != kFrictional)))
+                ++q;
             const bool carried = q < q_end, swapped = !(a < b);
             for_each_pair_field(pc_, [&](const auto& field, auto& array) {
                 using T = typename std::decay_t<decltype(array)>::value_type;

@@ -9,10 +9,10 @@
 
 #include <omp.h>
 
-#include "sinterdem/core/parallel.hpp"
 #include <cmath>
 #include <limits>
 #include <numeric>
+#include "sinterdem/core/parallel.hpp"
 
 #include <fmt/format.h>
 
@@ -81,11 +81,13 @@ void Simulation::update_servos(double dt) {
         if (w.servo_stiffness > 0.0) {
             const double rho = w.servo_damping / (w.servo_stiffness * tau);
             const double beta = std::min(kServoIntegralGain * (1.0 + rho), kServoIntegralMax);
-            w.servo_integral = std::clamp(w.servo_integral + beta * error * dt / (w.servo_stiffness * tau * tau),
-                                          -max_speed, max_speed);
+            w.servo_integral =
+                std::clamp(w.servo_integral + beta * error * dt / (w.servo_stiffness * tau * tau), -max_speed,
+                           max_speed);
             // Out of contact no damper acts: the wall closes in on the springs' estimate alone.
             const double springs = w.servo_stiffness * tau / kServoGain;
-            const double per_step = w.contacts > 0 ? std::max(springs, w.servo_damping / kServoDampedGain) : springs;
+            const double per_step =
+                w.contacts > 0 ? std::max(springs, w.servo_damping / kServoDampedGain) : springs;
             speed = std::clamp(error / per_step + w.servo_integral, -max_speed, max_speed);
         } else if (error > 0.0) {
             speed = max_speed;

@@ -7,10 +7,10 @@
 
 #include <omp.h>
 
-#include "sinterdem/core/parallel.hpp"
 #include <cmath>
 #include <limits>
 #include <numeric>
+#include "sinterdem/core/parallel.hpp"
 
 #include <fmt/format.h>
 
@@ -40,7 +40,8 @@ PairParameters make_params(const MaterialConfig& a, const MaterialConfig& b, con
 
 const InteractionConfig* find_interaction(const Case& c, const std::string& a, const std::string& b) {
     for (const auto& ic : c.interactions)
-        if ((ic.material_a == a && ic.material_b == b) || (ic.material_a == b && ic.material_b == a)) return &ic;
+        if ((ic.material_a == a && ic.material_b == b) || (ic.material_a == b && ic.material_b == a))
+            return &ic;
     return nullptr;
 }
 
@@ -66,8 +67,10 @@ Simulation::Simulation(const Case& c) : case_(c) {
     std::vector<int> slot_of(all_mats.size(), -1);
     {
         std::vector<std::uint8_t> in_use(all_mats.size(), 0);
-        for (const auto& r : case_.particles.records) in_use[static_cast<std::size_t>(case_.material_index(r.material))] = 1;
-        for (const auto& wc : case_.walls) in_use[static_cast<std::size_t>(case_.material_index(wc.material))] = 1;
+        for (const auto& r : case_.particles.records)
+            in_use[static_cast<std::size_t>(case_.material_index(r.material))] = 1;
+        for (const auto& wc : case_.walls)
+            in_use[static_cast<std::size_t>(case_.material_index(wc.material))] = 1;
         for (std::size_t k = 0; k < all_mats.size(); ++k)
             if (in_use[k]) {
                 slot_of[k] = static_cast<int>(slot_material_.size());
@@ -103,7 +106,8 @@ Simulation::Simulation(const Case& c) : case_(c) {
     // the automatic step takes its damped fraction before any contact has formed.
     zeta_of_material_.assign(std::size_t(nm_), 0.0);
     for (const auto& ic : case_.interactions) {
-        const double z = ic.damping_ratio ? *ic.damping_ratio : damping_ratio_from_restitution(*ic.restitution);
+        const double z =
+            ic.damping_ratio ? *ic.damping_ratio : damping_ratio_from_restitution(*ic.restitution);
         for (const std::string* name : {&ic.material_a, &ic.material_b})
             for (int a = 0; a < nm_; ++a)
                 if (mats[a].name == *name) zeta_of_material_[a] = std::max(zeta_of_material_[a], z);
@@ -180,7 +184,8 @@ Simulation::Simulation(const Case& c) : case_(c) {
     for (int a = 0; a < nm_; ++a)
         for (std::size_t w = 0; w < nw; ++w)
             if (const auto* ic = find_interaction(case_, mats[a].name, all_mats[walls_[w].material].name))
-                wall_params_[std::size_t(a) * nw + w] = make_params(mats[a], all_mats[walls_[w].material], *ic);
+                wall_params_[std::size_t(a) * nw + w] =
+                    make_params(mats[a], all_mats[walls_[w].material], *ic);
     wc_.tangential.assign(n * nw, Vec3{});
     wc_.force.assign(n * nw, Vec3{});
     wc_.normal_elastic.assign(n * nw, 0.0);

@@ -19,10 +19,10 @@
 #include <cmath>
 #include <cstdint>
 #include <span>
+#include <string>
 #include <string_view>
 #include <tuple>
 #include <unordered_map>
-#include <string>
 #include <vector>
 
 #include "sinterdem/contact/law.hpp"
@@ -50,7 +50,9 @@ inline double damped_critical_step(double omega2, double gamma) {
 }
 
 // damped_critical_step / (2 / omega) at damping ratio zeta: 1 / (sqrt(1 + 4 zeta^2) + 2 zeta).
-inline double damped_step_ratio(double zeta) { return 1.0 / (std::sqrt(1.0 + 4.0 * zeta * zeta) + 2.0 * zeta); }
+inline double damped_step_ratio(double zeta) {
+    return 1.0 / (std::sqrt(1.0 + 4.0 * zeta * zeta) + 2.0 * zeta);
+}
 
 // The automatic step takes at most this fraction of the damped critical step (a stiffening by a
 // factor of 4 between two evaluations of the step still leaves it stable for a strongly damped
@@ -63,8 +65,8 @@ struct Particles {
     std::vector<std::int64_t> id;
     // Index among the materials in use (Simulation::case_material gives the case's index).
     std::vector<std::int32_t> material;
-    std::vector<Vec3> x, v, w;        // position [m], velocity [m/s], angular velocity [rad/s]
-    std::vector<Vec3> f, t;           // force [N], torque [N m] of the last evaluation
+    std::vector<Vec3> x, v, w;  // position [m], velocity [m/s], angular velocity [rad/s]
+    std::vector<Vec3> f, t;     // force [N], torque [N m] of the last evaluation
     // Velocities the contact dashpots see at the force evaluation: v(n+1/2) + dt/2 a(n), a
     // prediction of v(n+1) that is second order (the half-step velocity alone is only first order,
     // which makes the restitution of damped impacts depend on dt).
@@ -86,15 +88,15 @@ struct PairContacts {
     // Tangential history: the Mindlin displacement xi [m] of a frictional contact, the tangential
     // force [N] of a neck or a bond.
     std::vector<Vec3> tangential;
-    std::vector<Vec3> force;             // total contact force on i [N] (valid while touching)
-    std::vector<double> normal_elastic;  // normal elastic (Hertz / Maxwell) force, > 0 repulsive [N]
+    std::vector<Vec3> force;               // total contact force on i [N] (valid while touching)
+    std::vector<double> normal_elastic;    // normal elastic (Hertz / Maxwell) force, > 0 repulsive [N]
     std::vector<double> normal_sintering;  // sintering driving force, > 0 attractive [N]
     std::vector<std::uint8_t> touching;    // the contact carries force (overlap, or bonded)
     std::vector<std::uint8_t> state;       // ContactState
     // u_v and a of necks and bonds, stored relative to r_i + r_j: thermal expansion scales them with
     // the particles, so a uniformly heated single-phase cluster stays stress-free.
-    std::vector<double> viscous_overlap;   // u_v / (r_i + r_j)
-    std::vector<double> neck_radius;       // a / (r_i + r_j), never decreasing
+    std::vector<double> viscous_overlap;  // u_v / (r_i + r_j)
+    std::vector<double> neck_radius;      // a / (r_i + r_j), never decreasing
     // The neck has reached a_max (Eq. 8): flow stopped and F_sint = 0 for good, through any later
     // heating, cooling or bond phase (advance_neck, NeckState::equilibrium).
     std::vector<std::uint8_t> equilibrium;
@@ -151,13 +153,13 @@ inline void PairContacts::size_to(std::size_t m) {
 struct WallContacts {
     std::vector<Vec3> tangential, force;  // force on the particle [N]
     std::vector<double> normal_elastic;
-    std::vector<double> lever;            // centre-to-contact distance [m]
-    std::vector<Vec3> normal;             // unit normal particle -> wall
+    std::vector<double> lever;  // centre-to-contact distance [m]
+    std::vector<Vec3> normal;   // unit normal particle -> wall
     std::vector<std::uint8_t> touching;
 };
 
 class Simulation {
-public:
+  public:
     explicit Simulation(const Case& c);
 
     const Case& config() const { return case_; }
@@ -171,7 +173,9 @@ public:
     std::span<const Vec3> image_shifts() const { return shifts_; }
     const std::vector<MaterialConfig>& materials() const { return case_.materials; }
     // The index in materials() of particle I's material.
-    int case_material(std::size_t i) const { return slot_material_[static_cast<std::size_t>(p_.material[i])]; }
+    int case_material(std::size_t i) const {
+        return slot_material_[static_cast<std::size_t>(p_.material[i])];
+    }
 
     double time() const { return time_; }
     double temperature() const { return temperature_; }
@@ -208,7 +212,9 @@ public:
 
     // Moves a wall (specimen generation places the upper punch at the packed height).
     void set_wall_point(std::size_t w, const Vec3& point) { walls_[w].point = point; }
-    void set_wall_radius(std::size_t w, double radius) { walls_[w].mechanical_radius = walls_[w].radius = radius; }
+    void set_wall_radius(std::size_t w, double radius) {
+        walls_[w].mechanical_radius = walls_[w].radius = radius;
+    }
 
     // For a probe on a copy of the simulation (analysis/elastic_probe.hpp): every wall fixed where
     // it is; positions mapped by x -> x + G (x - origin) with the walls displaced to match (a plane
@@ -238,11 +244,11 @@ public:
     // The bounds critical_time_step() is made of, without the safety factor.
     // `stability`, the damped critical step of the current contacts (damped_critical_step of the
     // Gershgorin bound omega on each particle's contact stiffness, with gamma = 2 zeta omega and
-    // zeta the largest damping ratio of its contacts), is the limit of the explicit scheme: a step above it is a run-time failure;
-    // `undamped` = 2 / omega is the same bound without the dashpots; `particle` is the id of the
-    // particle that sets `stability` (-1 without contacts).
-    // `rayleigh_damped` is each particle's Rayleigh step times damped_step_ratio of the most
-    // damped interaction of its material (the automatic step before contacts form).
+    // zeta the largest damping ratio of its contacts), is the limit of the explicit scheme: a step above it
+    // is a run-time failure; `undamped` = 2 / omega is the same bound without the dashpots; `particle` is the
+    // id of the particle that sets `stability` (-1 without contacts). `rayleigh_damped` is each particle's
+    // Rayleigh step times damped_step_ratio of the most damped interaction of its material (the automatic
+    // step before contacts form).
     struct TimeStepBounds {
         double rayleigh = 0.0, stability = 0.0, undamped = 0.0, rayleigh_damped = 0.0;
         std::int64_t particle = -1;
@@ -258,10 +264,10 @@ public:
     // plus all of the rotation [J]. A creeping (sintering) specimen moves steadily with no inertia
     // worth the name; only this part is dynamics.
     double fluctuating_kinetic_energy() const;
-    int contact_count() const;      // touching pairs + particle-wall contacts
-    int neck_count() const;         // pairs in the neck or bond regime
-    double solid_volume() const;    // sum of particle volumes at the current radii [m^3]
-    double rve_volume() const;      // docs/design.md: walls, periodic box or bounding box [m^3]
+    int contact_count() const;    // touching pairs + particle-wall contacts
+    int neck_count() const;       // pairs in the neck or bond regime
+    double solid_volume() const;  // sum of particle volumes at the current radii [m^3]
+    double rve_volume() const;    // docs/design.md: walls, periodic box or bounding box [m^3]
     // Whether the RVE is the specimen's own volume now rather than the walls' space: the
     // stage's `rve`, or with "auto" whether no walls hold the specimen (docs/design.md).
     bool rve_is_specimen() const;
@@ -283,7 +289,7 @@ public:
     // lateral area over the specimen height.
     double wall_pressure_area(const Wall& w) const;
 
-private:
+  private:
     // driver/checkpoint.cpp saves and restores the whole state.
     friend struct CheckpointAccess;
 
@@ -343,7 +349,7 @@ private:
     std::vector<int> slot_material_;
     const MaterialConfig& particle_material(std::size_t i) const { return case_.materials[case_material(i)]; }
     std::vector<PairParameters> pair_params_;  // [mi * nm + mj]
-    bool uniform_pair_params_ = true;           // every pair of materials has the same parameters
+    bool uniform_pair_params_ = true;          // every pair of materials has the same parameters
     std::vector<PairParameters> wall_params_;  // [mi * nw + w]
     std::vector<double> alpha_, t_ref_;        // per material
     std::vector<double> zeta_of_material_;     // per material: its largest damping ratio (constructor)
@@ -377,9 +383,10 @@ private:
     // Largest radius growth since the last build [m]; < 0: to be measured (after a restore).
     double growth_since_build_ = -1.0;
     std::vector<Vec3> torque_late_;  // torque on j of the late pairs (PairList::late), by pair
-    std::vector<ForceRow> force_rows_;  // per particle: the force pass's sums (frictional_sweep.hpp), zero between passes
-    std::vector<KinematicRow> kin_;     // per particle: what the vector sweep reads of it
-    bool kin_fresh_ = false;            // kin_ holds the particles as they are now (advance)
+    std::vector<ForceRow>
+        force_rows_;  // per particle: the force pass's sums (frictional_sweep.hpp), zero between passes
+    std::vector<KinematicRow> kin_;  // per particle: what the vector sweep reads of it
+    bool kin_fresh_ = false;         // kin_ holds the particles as they are now (advance)
     // Particles::v_contact and w_contact are stale: kin_ holds the values (advance, for the sweep).
     bool contact_velocities_in_rows_ = false;
     WallContacts wc_;

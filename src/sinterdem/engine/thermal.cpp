@@ -9,10 +9,10 @@
 
 #include <omp.h>
 
-#include "sinterdem/core/parallel.hpp"
 #include <cmath>
 #include <limits>
 #include <numeric>
+#include "sinterdem/core/parallel.hpp"
 
 #include <fmt/format.h>
 
@@ -38,7 +38,8 @@ void Simulation::begin_stage(std::size_t k, double t0) {
         w.velocity = Vec3{};
         w.radial_velocity = 0.0;
         // A servo that goes on into the next stage keeps its integral (the creep rate it follows).
-        if (w.control.mode != WallControl::Mode::Pressure) w.servo_integral = w.servo_stiffness = w.servo_damping = 0.0;
+        if (w.control.mode != WallControl::Mode::Pressure)
+            w.servo_integral = w.servo_stiffness = w.servo_damping = 0.0;
         if (w.control.mode == WallControl::Mode::Velocity) {
             w.velocity = w.control.velocity;
             w.radial_velocity = w.control.radial_velocity;
@@ -65,7 +66,8 @@ bool Simulation::update_temperature() {
     // A cylinder's radius also moves with its servo or prescribed radial velocity: every step.
     for (auto& w : walls_)
         if (!w.is_plane())
-            w.radius = w.mechanical_radius * (1.0 + w.thermal_expansion * (temperature_ - w.reference_temperature));
+            w.radius =
+                w.mechanical_radius * (1.0 + w.thermal_expansion * (temperature_ - w.reference_temperature));
     // Radii, masses, inertias and the sintering kinetics change only with the temperature.
     if (temperature_ == applied_temperature_) return false;
     applied_temperature_ = temperature_;
@@ -75,7 +77,8 @@ bool Simulation::update_temperature() {
         const SinteringConfig* sc = sintering_[k];
         sintering_active_[k] = sc && temperature_ > sc->onset_temperature;
         activation_[k] = sc ? activation_fraction(*sc, temperature_) : 0.0;
-        d_eff_[k] = sc && activation_[k] > 0.0 ? activation_[k] * effective_diffusion(*sc, temperature_) : 0.0;
+        d_eff_[k] =
+            sc && activation_[k] > 0.0 ? activation_[k] * effective_diffusion(*sc, temperature_) : 0.0;
     }
     const std::size_t n = p_.size();
 #pragma omp parallel for schedule(static) if (n >= kParallelMin)

@@ -8,10 +8,10 @@
 
 #include <omp.h>
 
-#include "sinterdem/core/parallel.hpp"
 #include <cmath>
 #include <limits>
 #include <numeric>
+#include "sinterdem/core/parallel.hpp"
 
 #include <fmt/format.h>
 
@@ -111,7 +111,8 @@ Simulation::TimeStepBounds Simulation::time_step_bounds() const {
     std::size_t stiffest = n;
     for (std::size_t i = 0; i < n; ++i) {
         const double r = p_.radius[i];
-        const double o = std::max(2.0 * (kn[i] + kt[i]) * p_.inv_mass[i], 2.0 * kt[i] * r * r * p_.inv_inertia[i]);
+        const double o =
+            std::max(2.0 * (kn[i] + kt[i]) * p_.inv_mass[i], 2.0 * kt[i] * r * r * p_.inv_inertia[i]);
         if (!(o > 0.0)) continue;
         omega2 = std::max(omega2, o);
         const double s = damped_critical_step(o, 2.0 * zeta[i] * std::sqrt(o));
@@ -130,7 +131,8 @@ Simulation::TimeStepBounds Simulation::time_step_bounds() const {
 }
 
 double Simulation::TimeStepBounds::automatic(double safety) const {
-    return std::min(safety * std::min(rayleigh, undamped), kDampedStepFraction * std::min(stability, rayleigh_damped));
+    return std::min(safety * std::min(rayleigh, undamped),
+                    kDampedStepFraction * std::min(stability, rayleigh_damped));
 }
 
 double Simulation::critical_time_step() const {

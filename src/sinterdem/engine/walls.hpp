@@ -13,14 +13,14 @@ namespace sdem {
 struct Wall {
     WallConfig::Type type = WallConfig::Type::Plane;
     std::string name;
-    Vec3 point{};         // a point on the plane, or on the cylinder axis [m]
-    Vec3 normal{0, 0, 1}; // plane normal, or cylinder axis (unit)
-    double radius = 0.0;  // cylinder radius at the current temperature [m]
+    Vec3 point{};                    // a point on the plane, or on the cylinder axis [m]
+    Vec3 normal{0, 0, 1};            // plane normal, or cylinder axis (unit)
+    double radius = 0.0;             // cylinder radius at the current temperature [m]
     double mechanical_radius = 0.0;  // cylinder radius before thermal expansion [m]
     double thermal_expansion = 0.0;  // 1/K (cylinder radius follows T)
     double reference_temperature = 293.0;
     int material = 0;
-    double area = 0.0;    // m^2, area a pressure acts on (planes)
+    double area = 0.0;  // m^2, area a pressure acts on (planes)
 
     // Motion in the current stage.
     WallControl control;
@@ -33,10 +33,10 @@ struct Wall {
     double servo_damping = 0.0;
 
     // Reaction of the last force evaluation.
-    Vec3 force{};             // total force exerted by the particles on the wall [N]
+    Vec3 force{};               // total force exerted by the particles on the wall [N]
     double normal_force = 0.0;  // sum of the normal contact forces pushing the wall back [N]
-    double stiffness = 0.0;   // sum of normal contact stiffnesses [N/m]
-    double damping = 0.0;     // sum of normal contact damping coefficients [N s/m]
+    double stiffness = 0.0;     // sum of normal contact stiffnesses [N/m]
+    double damping = 0.0;       // sum of normal contact damping coefficients [N s/m]
     double contact_mass = 0.0;  // sum of the (scaled) masses of the particles touching it [kg]
     int contacts = 0;
 
@@ -44,10 +44,10 @@ struct Wall {
 };
 
 struct WallContactGeometry {
-    double overlap = 0.0;        // u = r - h [m]
-    double lever = 0.0;          // distance from the particle centre to the contact point [m]
-    Vec3 n{};                    // unit normal from the particle towards the wall
-    Vec3 surface_velocity{};     // velocity of the wall surface at the contact point [m/s]
+    double overlap = 0.0;     // u = r - h [m]
+    double lever = 0.0;       // distance from the particle centre to the contact point [m]
+    Vec3 n{};                 // unit normal from the particle towards the wall
+    Vec3 surface_velocity{};  // velocity of the wall surface at the contact point [m/s]
 };
 
 // Geometry of a particle (centre x, radius r) against a wall; overlap <= 0 means no contact.

@@ -1,5 +1,5 @@
-// Particle size distributions by volume (docs/interface.md §3, [particles.generate] size): lognormal truncated
-// to [min_diameter, max_diameter], or a table of cumulative volume fraction against diameter as a
+// Particle size distributions by volume (docs/interface.md §3, [particles.generate] size): lognormal
+// truncated to [min_diameter, max_diameter], or a table of cumulative volume fraction against diameter as a
 // laser-diffraction analyser reports it.
 //
 // A distribution by volume, Q3(d), gives the fraction of the solid volume in particles smaller

@@ -17,10 +17,10 @@
 namespace sdem {
 
 struct SimulationConfig {
-    std::optional<double> time_step;      // s; nullopt = "auto"
-    double time_step_safety = 0.2;        // factor on the critical-step estimate, (0, 1]
+    std::optional<double> time_step;           // s; nullopt = "auto"
+    double time_step_safety = 0.2;             // factor on the critical-step estimate, (0, 1]
     std::optional<double> mass_scaling = 1.0;  // factor >= 1 on masses and inertias; nullopt = "auto"
-    int threads = 0;                      // 0: all cores
+    int threads = 0;                           // 0: all cores
     std::uint64_t seed = 1;
     Vec3 gravity{};                       // m/s^2
     std::optional<double> neighbor_skin;  // m; nullopt = automatic (added key, see docs)
@@ -35,10 +35,10 @@ struct DomainConfig {
 
 struct MaterialConfig {
     std::string name;
-    double density = 0.0;                // kg/m^3, > 0
-    double young_modulus = 0.0;          // Pa, > 0, may be +inf (rigid; walls only)
-    double poisson_ratio = 0.0;          // (-1, 0.5)
-    double thermal_expansion = 0.0;      // 1/K, linear
+    double density = 0.0;                  // kg/m^3, > 0
+    double young_modulus = 0.0;            // Pa, > 0, may be +inf (rigid; walls only)
+    double poisson_ratio = 0.0;            // (-1, 0.5)
+    double thermal_expansion = 0.0;        // 1/K, linear
     double reference_temperature = 293.0;  // K, > 0
 };
 
@@ -47,10 +47,10 @@ struct MaterialConfig {
 using SinteringConfig = SinteringParameters;
 
 struct InteractionConfig {
-    std::string material_a, material_b;  // unordered pair, names of [[material]] entries
-    double friction = 0.0;               // Coulomb coefficient, >= 0
-    std::optional<double> restitution;   // (0, 1]; exactly one of restitution / damping_ratio
-    std::optional<double> damping_ratio; // >= 0
+    std::string material_a, material_b;   // unordered pair, names of [[material]] entries
+    double friction = 0.0;                // Coulomb coefficient, >= 0
+    std::optional<double> restitution;    // (0, 1]; exactly one of restitution / damping_ratio
+    std::optional<double> damping_ratio;  // >= 0
     std::optional<SinteringConfig> sintering;
 };
 
@@ -59,10 +59,10 @@ struct ParticleRecord {
     std::int64_t id = 0;
     std::string material;
     Vec3 position{};
-    double radius = 0.0;                 // m at the material's reference temperature
+    double radius = 0.0;  // m at the material's reference temperature
     Vec3 velocity{};
     Vec3 angular_velocity{};
-    int line = 0;                        // line in the particle file (0: generated)
+    int line = 0;  // line in the particle file (0: generated)
 };
 
 struct SizeDistributionConfig {
@@ -75,7 +75,7 @@ struct SizeDistributionConfig {
 
 struct PhaseConfig {
     std::string material;
-    double volume_fraction = 0.0;        // of the solid volume, (0, 1]; phases sum to 1
+    double volume_fraction = 0.0;  // of the solid volume, (0, 1]; phases sum to 1
     SizeDistributionConfig size;
 };
 
@@ -87,8 +87,8 @@ struct GenerateConfig {
 };
 
 struct ParticlesConfig {
-    std::string file;                    // path as resolved against the case file's folder; empty if generated
-    std::vector<ParticleRecord> records; // read from `file` by the case reader
+    std::string file;  // path as resolved against the case file's folder; empty if generated
+    std::vector<ParticleRecord> records;  // read from `file` by the case reader
     std::optional<GenerateConfig> generate;
 };
 
@@ -96,31 +96,33 @@ struct WallConfig {
     enum class Type { Plane, Cylinder } type = Type::Plane;
     std::string name;
     Vec3 point{};
-    Vec3 normal{0, 0, 1};                // plane: unit normal (normalised by the reader); particles on its side
-    Vec3 axis{0, 0, 1};                  // cylinder: unit axis (normalised by the reader); particles inside
-    double radius = 0.0;                 // cylinder radius, m
+    Vec3 normal{0, 0, 1};  // plane: unit normal (normalised by the reader); particles on its side
+    Vec3 axis{0, 0, 1};    // cylinder: unit axis (normalised by the reader); particles inside
+    double radius = 0.0;   // cylinder radius, m
     std::string material;
-    std::optional<double> area;          // m^2, for pressure control of a plane
+    std::optional<double> area;               // m^2, for pressure control of a plane
     std::optional<double> thermal_expansion;  // 1/K, cylinder radius follows T (added key)
 };
 
 // How one wall moves during a stage.
 struct WallControl {
     enum class Mode { Fixed, Velocity, Pressure } mode = Mode::Fixed;
-    Vec3 velocity{};                     // m/s, Velocity mode
-    double radial_velocity = 0.0;        // m/s, Velocity mode of a cylinder: rate of change of the radius (added key)
+    Vec3 velocity{};  // m/s, Velocity mode
+    double radial_velocity =
+        0.0;  // m/s, Velocity mode of a cylinder: rate of change of the radius (added key)
     double pressure_start = 0.0, pressure_end = 0.0;  // Pa, Pressure mode: linear ramp over the stage
     // Pressure mode (added key, pressure = ["current", p_end]): the ramp starts from the pressure
     // the wall carries when the stage begins (Simulation::begin_stage sets pressure_start).
     bool pressure_from_current = false;
-    std::optional<double> ramp_time;     // s, Pressure mode (added key): ramp over this much of the stage, then hold
+    std::optional<double>
+        ramp_time;  // s, Pressure mode (added key): ramp over this much of the stage, then hold
 };
 
 struct StageConfig {
     std::string name;
-    double duration = 0.0;               // s of physical process time, > 0
+    double duration = 0.0;                                      // s of physical process time, > 0
     double temperature_start = 293.0, temperature_end = 293.0;  // K, > 0
-    std::map<std::string, WallControl> walls;  // by wall name; walls not listed are fixed
+    std::map<std::string, WallControl> walls;                   // by wall name; walls not listed are fixed
     // Volume of the RVE (added key rve, docs/design.md "RVE and stresses"): Auto = the walls' space
     // while the walls hold the specimen, the specimen's own volume once they do not.
     enum class Rve { Auto, Walls, Specimen } rve = Rve::Auto;
@@ -140,8 +142,8 @@ struct OutputConfig {
 };
 
 struct Case {
-    std::string path;                     // the case file as given
-    std::string directory;                // its folder, for resolving relative paths
+    std::string path;       // the case file as given
+    std::string directory;  // its folder, for resolving relative paths
     SimulationConfig simulation;
     DomainConfig domain;
     std::vector<MaterialConfig> materials;

@@ -32,10 +32,11 @@ void Parser::check_particle_materials() {
         const auto k = static_cast<std::size_t>(c_.material_index(m));
         if (!std::isfinite(c_.materials[k].young_modulus)) {
             std::string key = fmt::format("material[{}].young_modulus", k);
-            fail(c_.line_of(key), key,
-                 fmt::format("material '{}' is used by particles, so expected a finite young_modulus > 0 (Pa; "
-                             "inf is for rigid walls only), got inf",
-                             m));
+            fail(
+                c_.line_of(key), key,
+                fmt::format("material '{}' is used by particles, so expected a finite young_modulus > 0 (Pa; "
+                            "inf is for rigid walls only), got inf",
+                            m));
         }
     }
 
@@ -76,10 +77,12 @@ void Parser::check_particle_masses() const {
         if (!std::isnormal(mass) || !std::isnormal(inertia))
             throw InputError(input_error_message(
                 c_.particles.file, r.line, "radius",
-                fmt::format("particle {} of radius {} m and density {} kg/m^3 (material '{}') has a mass of {} kg and "
-                            "a moment of inertia of {} kg m^2; expected a radius at which both are finite and not "
-                            "below {} (the smallest normal double)",
-                            r.id, r.radius, m.density, m.name, mass, inertia, std::numeric_limits<double>::min())));
+                fmt::format(
+                    "particle {} of radius {} m and density {} kg/m^3 (material '{}') has a mass of {} kg "
+                    "and "
+                    "a moment of inertia of {} kg m^2; expected a radius at which both are finite and not "
+                    "below {} (the smallest normal double)",
+                    r.id, r.radius, m.density, m.name, mass, inertia, std::numeric_limits<double>::min())));
     }
 }
 
@@ -93,12 +96,13 @@ void Parser::check_thermal_factors() const {
     std::vector<Scaled> scaled;
     for (const std::string& name : particle_materials()) {
         const MaterialConfig& m = c_.materials[static_cast<std::size_t>(c_.material_index(name))];
-        scaled.push_back({fmt::format("the radii of material '{}'", name), m.thermal_expansion,
-                          m.reference_temperature});
+        scaled.push_back(
+            {fmt::format("the radii of material '{}'", name), m.thermal_expansion, m.reference_temperature});
     }
     for (const WallConfig& w : c_.walls)
         if (w.thermal_expansion)
-            scaled.push_back({fmt::format("the radius of the cylinder wall '{}'", w.name), *w.thermal_expansion,
+            scaled.push_back({fmt::format("the radius of the cylinder wall '{}'", w.name),
+                              *w.thermal_expansion,
                               c_.materials[static_cast<std::size_t>(c_.material_index(w.material))]
                                   .reference_temperature});
     for (std::size_t k = 0; k < c_.stages.size(); ++k) {
@@ -108,14 +112,15 @@ void Parser::check_thermal_factors() const {
                 const double factor = 1.0 + x.alpha * (t - x.reference);
                 if (factor > 0.0 && std::isfinite(factor)) continue;
                 const std::string key = fmt::format("stage[{}].temperature", k);
-                const int line = c_.line_of(key) > 0 ? c_.line_of(key) : c_.line_of(fmt::format("stage[{}]", k));
+                const int line =
+                    c_.line_of(key) > 0 ? c_.line_of(key) : c_.line_of(fmt::format("stage[{}]", k));
                 fail(line, key,
-                     fmt::format("at {} K {} would be scaled by 1 + alpha (T - T_ref) = 1 + {} x ({} - {}) = {}; "
-                                 "expected temperatures at which this factor stays > 0",
-                                 t, x.what, x.alpha, t, x.reference, factor));
+                     fmt::format(
+                         "at {} K {} would be scaled by 1 + alpha (T - T_ref) = 1 + {} x ({} - {}) = {}; "
+                         "expected temperatures at which this factor stays > 0",
+                         t, x.what, x.alpha, t, x.reference, factor));
             }
     }
 }
-
 
 }  // namespace sdem::case_detail

@@ -17,13 +17,14 @@
 namespace sdem::case_detail {
 
 class Parser : public SectionReader {
-public:
-    Parser(const std::string& file, const std::string& directory, Case& c, std::vector<Override> overrides = {})
+  public:
+    Parser(const std::string& file, const std::string& directory, Case& c,
+           std::vector<Override> overrides = {})
         : SectionReader(file, c, std::move(overrides)), directory_(directory) {}
 
     void run(const toml::table& root);
 
-private:
+  private:
     // Every key of `s` must be a key of `table` (of its variant `variant`, when >= 0).
     template <class Config>
     void check_keys(const Section& s, const schema::Table<Config>& table, int variant = -1) const {
@@ -42,18 +43,21 @@ private:
         switch (k.kind) {
             case Kind::Number:
                 if (auto v = number(s, name, k.required, k.check, k.expected)) {
-                    if (k.member.number) c.*k.member.number = *v;
-                    else c.*k.member.optional_number = *v;
+                    if (k.member.number)
+                        c.*k.member.number = *v;
+                    else
+                        c.*k.member.optional_number = *v;
                 }
                 return;
             case Kind::NumberOrAuto:
-                if (auto v = number_or_auto(s, name, k.check, k.expected))
-                    c.*k.member.optional_number = *v;
+                if (auto v = number_or_auto(s, name, k.check, k.expected)) c.*k.member.optional_number = *v;
                 return;
             case Kind::Integer:
                 if (auto v = integer(s, name, k.required, k.lo, k.hi, k.expected)) {
-                    if (k.member.integer) c.*k.member.integer = static_cast<int>(*v);
-                    else c.*k.member.unsigned_integer = static_cast<std::uint64_t>(*v);
+                    if (k.member.integer)
+                        c.*k.member.integer = static_cast<int>(*v);
+                    else
+                        c.*k.member.unsigned_integer = static_cast<std::uint64_t>(*v);
                 }
                 return;
             case Kind::Boolean:
@@ -118,7 +122,8 @@ private:
             fail(line, key,
                  fmt::format("{} {} need about {:.3g} GB of memory ({:.0f} kB each), more than the {:.3g} "
                              "GB of this machine; expected at most about {:.3g} particles",
-                             n, what, need / 1e9, kBytesPerParticle / 1024.0, have / 1e9, have / kBytesPerParticle));
+                             n, what, need / 1e9, kBytesPerParticle / 1024.0, have / 1e9,
+                             have / kBytesPerParticle));
     }
 
     static bool has_control_character(std::string_view text) {
@@ -130,11 +135,16 @@ private:
     static std::string escaped(std::string_view name) {
         std::string out = "\"";
         for (char ch : name) {
-            if (ch == '\n') out += "\\n";
-            else if (ch == '\r') out += "\\r";
-            else if (ch == '\t') out += "\\t";
-            else if (static_cast<unsigned char>(ch) < 0x20 || ch == '\x7f') out += fmt::format("\\x{:02x}", static_cast<unsigned char>(ch));
-            else out += ch;
+            if (ch == '\n')
+                out += "\\n";
+            else if (ch == '\r')
+                out += "\\r";
+            else if (ch == '\t')
+                out += "\\t";
+            else if (static_cast<unsigned char>(ch) < 0x20 || ch == '\x7f')
+                out += fmt::format("\\x{:02x}", static_cast<unsigned char>(ch));
+            else
+                out += ch;
         }
         return out + "\"";
     }
@@ -151,24 +161,26 @@ private:
         else if (name.size() > 255)
             why = "it is longer than the 255 bytes a folder name may have";
         if (why)
-            fail(key_line(s, "name"), s.key("name"),
-                 fmt::format("expected a name usable as the folder snapshots/<name>/ (no '/', '\\' or control "
-                             "characters, not '.' or '..', at most 255 bytes), got {}: {}",
-                             escaped(name), why));
+            fail(
+                key_line(s, "name"), s.key("name"),
+                fmt::format("expected a name usable as the folder snapshots/<name>/ (no '/', '\\' or control "
+                            "characters, not '.' or '..', at most 255 bytes), got {}: {}",
+                            escaped(name), why));
     }
 
     // A material name is written into the material column of specimen.csv and the snapshots,
     // which are read line by line: no control characters, and no leading or trailing blanks,
     // which the particle reader trims.
     void check_material_name(const Section& s, const std::string& name) const {
-        const bool blanks = name.front() == ' ' || name.front() == '\t' || name.back() == ' ' || name.back() == '\t';
+        const bool blanks =
+            name.front() == ' ' || name.front() == '\t' || name.back() == ' ' || name.back() == '\t';
         if (has_control_character(name) || blanks)
             fail(key_line(s, "name"), s.key("name"),
-                 fmt::format("expected a name without control characters (line break, tab, ...) and without leading "
-                             "or trailing blanks, as the particle files' material column holds it, got {}",
-                             escaped(name)));
+                 fmt::format(
+                     "expected a name without control characters (line break, tab, ...) and without leading "
+                     "or trailing blanks, as the particle files' material column holds it, got {}",
+                     escaped(name)));
     }
-
 
     std::string material_list() const {
         std::vector<std::string> names;

@@ -81,12 +81,14 @@ void Parser::domain(const Section& root) {
     for (int k = 0; k < 3; ++k) {
         if (!(d.max[k] > d.min[k]))
             fail(key_line(*s, "max"), s->key("max"),
-                 fmt::format("expected each component greater than in domain.min, got max[{}] = {} <= min[{}] = {}", k,
-                             d.max[k], k, d.min[k]));
+                 fmt::format(
+                     "expected each component greater than in domain.min, got max[{}] = {} <= min[{}] = {}",
+                     k, d.max[k], k, d.min[k]));
         if (!std::isfinite(d.max[k] - d.min[k]))
             fail(key_line(*s, "max"), s->key("max"),
-                 fmt::format("expected a box of finite size, got max[{}] - min[{}] = {} - ({}), which overflows", k, k,
-                             d.max[k], d.min[k]));
+                 fmt::format(
+                     "expected a box of finite size, got max[{}] - min[{}] = {} - ({}), which overflows", k,
+                     k, d.max[k], d.min[k]));
     }
     read_key(*s, table, "periodic", d);
 }
@@ -95,15 +97,17 @@ void Parser::materials(const Section& root) {
     const auto& table = schema::material_schema();
     std::vector<Section> entries = table_array(root, "material");
     if (entries.empty())
-        fail(0, "material", "the case defines no material; expected at least one [[material]] with name, density, "
-                            "young_modulus and poisson_ratio");
+        fail(0, "material",
+             "the case defines no material; expected at least one [[material]] with name, density, "
+             "young_modulus and poisson_ratio");
     for (const Section& s : entries) {
         check_keys(s, table);
         MaterialConfig m;
         read_key(s, table, "name", m);
         check_material_name(s, m.name);
         if (c_.material_index(m.name) >= 0)
-            fail(key_line(s, "name"), s.key("name"), fmt::format("the material name '{}' is used twice", m.name));
+            fail(key_line(s, "name"), s.key("name"),
+                 fmt::format("the material name '{}' is used twice", m.name));
         read_keys(s, table, m, -1, {"name"});
         c_.materials.push_back(std::move(m));
     }
@@ -148,14 +152,16 @@ void Parser::interactions(const Section& root) {
         for (const std::string& name : {ia.material_a, ia.material_b})
             if (c_.material_index(name) < 0)
                 fail(key_line(s, "materials"), s.key("materials"),
-                     fmt::format("unknown material '{}'; the [[material]] names are {}", name, material_list()));
+                     fmt::format("unknown material '{}'; the [[material]] names are {}", name,
+                                 material_list()));
         auto pair = std::minmax(ia.material_a, ia.material_b);
         for (std::size_t k = 0; k < pairs.size(); ++k)
             if (pairs[k].first == pair.first && pairs[k].second == pair.second)
                 fail(key_line(s, "materials"), s.key("materials"),
-                     fmt::format("the pair '{}' and '{}' already has an [[interaction]] (interaction[{}]); expected "
-                                 "one per unordered pair",
-                                 ia.material_a, ia.material_b, k));
+                     fmt::format(
+                         "the pair '{}' and '{}' already has an [[interaction]] (interaction[{}]); expected "
+                         "one per unordered pair",
+                         ia.material_a, ia.material_b, k));
         pairs.emplace_back(pair.first, pair.second);
 
         read_keys(s, table, ia);
@@ -208,16 +214,18 @@ void Parser::particles(const Section& root) {
         particles_key_ = s->key("file");
         if (!fs::is_regular_file(resolved, ec))
             fail(particles_line_, particles_key_,
-                 fmt::format("cannot read the particle file '{}' (paths are relative to the case file's folder)",
-                             p.file));
+                 fmt::format(
+                     "cannot read the particle file '{}' (paths are relative to the case file's folder)",
+                     p.file));
         try {
             p.records = read_particle_file(p.file);
         } catch (const std::bad_alloc&) {
             fail(particles_line_, particles_key_,
-                 fmt::format("the particle file '{}' ({:.3g} MB) does not fit into this machine's memory", p.file,
-                             static_cast<double>(fs::file_size(resolved, ec)) / 1e6));
+                 fmt::format("the particle file '{}' ({:.3g} MB) does not fit into this machine's memory",
+                             p.file, static_cast<double>(fs::file_size(resolved, ec)) / 1e6));
         }
-        check_memory(particles_line_, particles_key_, p.records.size(), fmt::format("particles of '{}'", p.file));
+        check_memory(particles_line_, particles_key_, p.records.size(),
+                     fmt::format("particles of '{}'", p.file));
         for (const ParticleRecord& r : p.records)
             if (c_.material_index(r.material) < 0)
                 throw InputError(input_error_message(
@@ -300,8 +308,8 @@ SizeDistributionConfig Parser::size_distribution(const Section& s) {
         for (std::size_t k = 1; k < d.diameter.size(); ++k)
             if (!(d.diameter[k] > d.diameter[k - 1]))
                 fail(dl, s.key("diameter"),
-                     fmt::format("expected increasing diameters, got {} after {} at element {}", d.diameter[k],
-                                 d.diameter[k - 1], k));
+                     fmt::format("expected increasing diameters, got {} after {} at element {}",
+                                 d.diameter[k], d.diameter[k - 1], k));
         if (d.cumulative_volume.size() != d.diameter.size())
             fail(cl, s.key("cumulative_volume"),
                  fmt::format("expected one value per diameter ({}), got {}", d.diameter.size(),
@@ -336,7 +344,8 @@ void Parser::stages(const Section& root) {
         check_stage_name(s, st.name);
         for (const StageConfig& other : c_.stages)
             if (other.name == st.name)
-                fail(key_line(s, "name"), s.key("name"), fmt::format("the stage name '{}' is used twice", st.name));
+                fail(key_line(s, "name"), s.key("name"),
+                     fmt::format("the stage name '{}' is used twice", st.name));
         read_key(s, table, "duration", st);
         const schema::Key<StageConfig>& temperature = table.key("temperature");
         if (const toml::node* n = find(s, temperature.name, false, temperature.expected))
@@ -365,13 +374,14 @@ void Parser::stages(const Section& root) {
                 if (control.mode == WallControl::Mode::Pressure && wall->type == WallConfig::Type::Plane &&
                     !wall->area && !has_cylinder)
                     fail(c_.line_of(path + ".pressure"), path + ".pressure",
-                         fmt::format("a pressure on the plane wall '{}' needs an area: set area = ... (m^2) in its "
-                                     "[[wall]] table, or add a cylinder wall whose cross-section is then used",
-                                     name));
+                         fmt::format(
+                             "a pressure on the plane wall '{}' needs an area: set area = ... (m^2) in its "
+                             "[[wall]] table, or add a cylinder wall whose cross-section is then used",
+                             name));
                 if (control.ramp_time && *control.ramp_time > st.duration)
                     fail(c_.line_of(path + ".ramp_time"), path + ".ramp_time",
-                         fmt::format("the ramp ({} s) must not be longer than the stage ({} s)", *control.ramp_time,
-                                     st.duration));
+                         fmt::format("the ramp ({} s) must not be longer than the stage ({} s)",
+                                     *control.ramp_time, st.duration));
                 st.walls[name] = control;
             }
         }
@@ -388,9 +398,10 @@ WallControl Parser::wall_control(const Section& e, const WallConfig& wall) {
     for (const char* k : {"pressure", "velocity", "radial_velocity"}) given += e.table->contains(k);
     if (given != 1)
         fail(e.line, e.path,
-             fmt::format("expected exactly one of pressure (Pa, one number or [start, end]), velocity ([vx, vy, vz], "
-                         "m/s) or radial_velocity (m/s, cylinders only), got {}",
-                         given == 0 ? "none" : "several"));
+             fmt::format(
+                 "expected exactly one of pressure (Pa, one number or [start, end]), velocity ([vx, vy, vz], "
+                 "m/s) or radial_velocity (m/s, cylinders only), got {}",
+                 given == 0 ? "none" : "several"));
     const std::string_view kPressure = expected(table, "pressure");
     if (const toml::node* n = find(e, "pressure", false, kPressure)) {
         control.mode = WallControl::Mode::Pressure;
@@ -415,16 +426,18 @@ WallControl Parser::wall_control(const Section& e, const WallConfig& wall) {
         const schema::Key<WallControl>& ramp_time = table.key("ramp_time");
         control.ramp_time = number(e, ramp_time.name, false, ramp_time.check, ramp_time.expected);
     } else if (e.table->contains("ramp_time")) {
-        fail(key_line(e, "ramp_time"), e.key("ramp_time"), "ramp_time applies to a pressure ramp; give pressure too");
+        fail(key_line(e, "ramp_time"), e.key("ramp_time"),
+             "ramp_time applies to a pressure ramp; give pressure too");
     } else if (auto v = vec3(e, "velocity", false, expected(table, "velocity"))) {
         control.mode = WallControl::Mode::Velocity;
         control.velocity = *v;
     } else {
         if (wall.type != WallConfig::Type::Cylinder)
             fail(key_line(e, "radial_velocity"), e.key("radial_velocity"),
-                 fmt::format("radial_velocity is for cylinder walls, but '{}' is a plane; expected pressure or "
-                             "velocity",
-                             wall.name));
+                 fmt::format(
+                     "radial_velocity is for cylinder walls, but '{}' is a plane; expected pressure or "
+                     "velocity",
+                     wall.name));
         control.mode = WallControl::Mode::Velocity;
         const schema::Key<WallControl>& radial = table.key("radial_velocity");
         control.radial_velocity = req_number(e, radial.name, radial.check, radial.expected);
@@ -446,7 +459,8 @@ void Parser::output(const Section& root) {
         for (const StageConfig& st : c_.stages) total += st.duration;
         if (!(total / *o.history_every <= OutputConfig::kMaxHistoryRows))
             fail(key_line(*s, "history_every"), s->key("history_every"),
-                 fmt::format("expected at most {:.0e} history rows over the {:.6g} s of the stages, i.e. a value >= {:.6g} s, "
+                 fmt::format("expected at most {:.0e} history rows over the {:.6g} s of the stages, i.e. a "
+                             "value >= {:.6g} s, "
                              "got {} ({:.3g} rows)",
                              OutputConfig::kMaxHistoryRows, total, total / OutputConfig::kMaxHistoryRows,
                              *o.history_every, total / *o.history_every));
@@ -510,7 +524,9 @@ Case parse_case(std::string_view toml_text, const std::string& path, const std::
     return c;
 }
 
-Case read_case(const std::string& path) { return read_case(path, {}); }
+Case read_case(const std::string& path) {
+    return read_case(path, {});
+}
 
 std::optional<double> case_number(const std::string& path, const std::vector<std::string>& overrides,
                                   const std::string& key, std::string_view option) {
@@ -530,15 +546,14 @@ std::optional<double> case_number(const std::string& path, const std::vector<std
         } else if (const toml::array* a = cur->as_array()) {
             cur = a->get(array_element(*a, seg, at, shown));
         } else {
-            throw InputError(fmt::format("{}: '{}' is a value ({}), not a table, so it has no key '{}'", shown, at,
-                                         describe(*cur), seg));
+            throw InputError(fmt::format("{}: '{}' is a value ({}), not a table, so it has no key '{}'",
+                                         shown, at, describe(*cur), seg));
         }
         at = at.empty() ? seg : at + "." + seg;
     }
     if (const auto v = cur->value<double>()) return *v;
     throw InputError(fmt::format("{}: the case sets it to {}; expected a number", shown, describe(*cur)));
 }
-
 
 Case read_case(const std::string& path, const std::vector<std::string>& overrides, std::string_view option) {
     std::error_code ec;

@@ -16,9 +16,13 @@ namespace sdem {
 
 namespace {
 
-toml::array vec(const Vec3& v) { return toml::array{v.x, v.y, v.z}; }
+toml::array vec(const Vec3& v) {
+    return toml::array{v.x, v.y, v.z};
+}
 
-toml::array pair(double a, double b) { return toml::array{a, b}; }
+toml::array pair(double a, double b) {
+    return toml::array{a, b};
+}
 
 toml::array doubles(const std::vector<double>& v) {
     toml::array a;
@@ -145,27 +149,43 @@ void write_keys(toml::table& t, const schema::Table<Config>& table, const Config
         const std::string_view name = k.name;
         switch (k.kind) {
             case Kind::Number:
-                if (m.number) t.insert(name, c.*m.number);
-                else if (const auto& v = c.*m.optional_number) t.insert(name, *v);
+                if (m.number)
+                    t.insert(name, c.*m.number);
+                else if (const auto& v = c.*m.optional_number)
+                    t.insert(name, *v);
                 break;
             case Kind::NumberOrAuto:
-                if (const auto& v = c.*m.optional_number) t.insert(name, *v);
-                else t.insert(name, "auto");
+                if (const auto& v = c.*m.optional_number)
+                    t.insert(name, *v);
+                else
+                    t.insert(name, "auto");
                 break;
             case Kind::Integer:
-                if (m.integer) t.insert(name, c.*m.integer);
-                else t.insert(name, static_cast<std::int64_t>(c.*m.unsigned_integer));
+                if (m.integer)
+                    t.insert(name, c.*m.integer);
+                else
+                    t.insert(name, static_cast<std::int64_t>(c.*m.unsigned_integer));
                 break;
-            case Kind::Boolean: t.insert(name, c.*m.boolean); break;
-            case Kind::String: t.insert(name, c.*m.string); break;
-            case Kind::Choice: t.insert(name, std::string(k.options[static_cast<std::size_t>(k.get(c))])); break;
-            case Kind::Vec3: t.insert(name, vec(c.*m.vec3)); break;
+            case Kind::Boolean:
+                t.insert(name, c.*m.boolean);
+                break;
+            case Kind::String:
+                t.insert(name, c.*m.string);
+                break;
+            case Kind::Choice:
+                t.insert(name, std::string(k.options[static_cast<std::size_t>(k.get(c))]));
+                break;
+            case Kind::Vec3:
+                t.insert(name, vec(c.*m.vec3));
+                break;
             case Kind::Booleans3: {
                 const std::array<bool, 3>& b = c.*m.booleans;
                 t.insert(name, toml::array{b[0], b[1], b[2]});
                 break;
             }
-            case Kind::Numbers: t.insert(name, doubles(c.*m.numbers)); break;
+            case Kind::Numbers:
+                t.insert(name, doubles(c.*m.numbers));
+                break;
             case Kind::Table:
             case Kind::TableArray:
                 throw std::logic_error("case schema: key " + std::string(name) + " must be written by hand");
@@ -254,7 +274,8 @@ std::string case_to_toml(const Case& c) {
         t.insert("phase", std::move(phases));
         particles.insert("generate", std::move(t));
     } else if (!c.particles.file.empty()) {
-        particles.insert("file", c.particles.file);  // as the reader resolved it (absolute), or as the run names it
+        particles.insert("file",
+                         c.particles.file);  // as the reader resolved it (absolute), or as the run names it
     }
     root.insert("particles", std::move(particles));
 

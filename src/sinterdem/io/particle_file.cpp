@@ -35,7 +35,9 @@ std::string_view trim(std::string_view s) {
 std::string split_fields(std::string_view line, std::vector<std::string>& fields) {
     fields.clear();
     std::size_t i = 0;
-    auto blank = [&](std::size_t k) { return k < line.size() && (line[k] == ' ' || line[k] == '\t' || line[k] == '\r'); };
+    auto blank = [&](std::size_t k) {
+        return k < line.size() && (line[k] == ' ' || line[k] == '\t' || line[k] == '\r');
+    };
     for (;;) {
         while (blank(i)) ++i;
         std::string field;
@@ -43,7 +45,8 @@ std::string split_fields(std::string_view line, std::vector<std::string>& fields
             const std::size_t open = i++;
             for (;;) {
                 if (i >= line.size())
-                    return fmt::format("the quoted field opened at column {} is not closed on its line", open + 1);
+                    return fmt::format("the quoted field opened at column {} is not closed on its line",
+                                       open + 1);
                 if (line[i] == '"') {
                     if (i + 1 < line.size() && line[i + 1] == '"') {
                         field += '"';
@@ -57,9 +60,10 @@ std::string split_fields(std::string_view line, std::vector<std::string>& fields
             }
             while (blank(i)) ++i;
             if (i < line.size() && line[i] != ',')
-                return fmt::format("the quoted field opened at column {} goes on after its closing quote (a quote "
-                                   "inside a quoted field is written twice, \"\")",
-                                   open + 1);
+                return fmt::format(
+                    "the quoted field opened at column {} goes on after its closing quote (a quote "
+                    "inside a quoted field is written twice, \"\")",
+                    open + 1);
         } else {
             const std::size_t comma = std::min(line.find(',', i), line.size());
             field = std::string(trim(line.substr(i, comma - i)));
@@ -138,7 +142,8 @@ std::vector<ParticleRecord> parse_particle_file(std::string_view text, const std
                 fail(path, line_no, "",
                      fmt::format("the first line must be a header row naming the columns ({}[,{}]), "
                                  "but it holds data",
-                                 column_list(0, kRequiredColumns), column_list(kRequiredColumns, kColumnCount)));
+                                 column_list(0, kRequiredColumns),
+                                 column_list(kRequiredColumns, kColumnCount)));
             for (std::size_t f = 0; f < fields.size(); ++f) {
                 std::string_view name = fields[f];
                 if (name.empty())
@@ -169,7 +174,8 @@ std::vector<ParticleRecord> parse_particle_file(std::string_view text, const std
                     for (int k = first; k < first + 3; ++k)
                         if (column[static_cast<std::size_t>(k)] < 0)
                             fail(path, line_no, kColumnNames[static_cast<std::size_t>(k)],
-                                 fmt::format("the header row lacks this column: columns {} come together or not at all",
+                                 fmt::format("the header row lacks this column: columns {} come together or "
+                                             "not at all",
                                              column_list(first, first + 3)));
             }
             field_count = fields.size();
@@ -199,19 +205,23 @@ std::vector<ParticleRecord> parse_particle_file(std::string_view text, const std
             fail(path, line_no, "id", fmt::format("expected an integer particle id, got '{}'", field(kId)));
         auto [seen, inserted] = line_of_id.emplace(r.id, line_no);
         if (!inserted)
-            fail(path, line_no, "id", fmt::format("duplicate particle id {}, already used on line {}", r.id, seen->second));
+            fail(path, line_no, "id",
+                 fmt::format("duplicate particle id {}, already used on line {}", r.id, seen->second));
         r.material = std::string(field(kMaterial));
-        if (r.material.empty()) fail(path, line_no, "material", "expected a material name, got an empty field");
+        if (r.material.empty())
+            fail(path, line_no, "material", "expected a material name, got an empty field");
         r.position = {number(kX, "a finite number (m)"), number(kY, "a finite number (m)"),
                       number(kZ, "a finite number (m)")};
         r.radius = number(kRadius, "a finite number > 0 (m)");
         if (!(r.radius > 0.0))
-            fail(path, line_no, "radius", fmt::format("expected a finite number > 0 (m), got '{}'", field(kRadius)));
+            fail(path, line_no, "radius",
+                 fmt::format("expected a finite number > 0 (m), got '{}'", field(kRadius)));
         if (column[kVx] >= 0)
             r.velocity = {number(kVx, "a finite number (m/s)"), number(kVy, "a finite number (m/s)"),
                           number(kVz, "a finite number (m/s)")};
         if (column[kWx] >= 0)
-            r.angular_velocity = {number(kWx, "a finite number (rad/s)"), number(kWy, "a finite number (rad/s)"),
+            r.angular_velocity = {number(kWx, "a finite number (rad/s)"),
+                                  number(kWy, "a finite number (rad/s)"),
                                   number(kWz, "a finite number (rad/s)")};
         records.push_back(std::move(r));
     }

@@ -45,10 +45,12 @@ std::int64_t cell_coord(double cells) {
     return static_cast<std::int64_t>(f);
 }
 
-std::string vec_text(const Vec3& v) { return fmt::format("[{:.6g}, {:.6g}, {:.6g}]", v.x, v.y, v.z); }
+std::string vec_text(const Vec3& v) {
+    return fmt::format("[{:.6g}, {:.6g}, {:.6g}]", v.x, v.y, v.z);
+}
 
 class Placement {
-public:
+  public:
     explicit Placement(const Case& c) : c_(c), r_(c.particles.records) {
         if (c.domain.present) {
             box_.lo = c.domain.min;
@@ -64,7 +66,7 @@ public:
         overlaps();
     }
 
-private:
+  private:
     [[noreturn]] void fail_at(std::size_t i, const std::string& message) const {
         throw InputError(input_error_message(c_.particles.file, r_[i].line, "", message));
     }
@@ -86,10 +88,11 @@ private:
             if (!(length > 4.0 * r_max))
                 throw InputError(input_error_message(
                     c_.path, c_.line_of("domain.max"), "domain.max",
-                    fmt::format("the periodic length along {} is {:.6g} m, but the largest particle of '{}' has a "
-                                "diameter of {:.6g} m; expected a periodic length greater than twice the largest "
-                                "diameter",
-                                "xyz"[k], length, c_.particles.file, 2.0 * r_max)));
+                    fmt::format(
+                        "the periodic length along {} is {:.6g} m, but the largest particle of '{}' has a "
+                        "diameter of {:.6g} m; expected a periodic length greater than twice the largest "
+                        "diameter",
+                        "xyz"[k], length, c_.particles.file, 2.0 * r_max)));
         }
     }
 
@@ -103,25 +106,31 @@ private:
                 if (wall.type == WallConfig::Type::Plane) {
                     gap = dot(rel, wall.normal);
                     if (!(gap >= 0.0))
-                        fail_at(i, fmt::format("particle {} at {} lies outside the plane wall '{}' ({}): its centre is "
-                                               "{:.6g} m behind the plane through {} with normal {}; expected every "
-                                               "particle on the side the normal points to",
-                                               p.id, vec_text(p.position), wall.name, wall_where(w), -gap,
-                                               vec_text(wall.point), vec_text(wall.normal)));
+                        fail_at(i,
+                                fmt::format(
+                                    "particle {} at {} lies outside the plane wall '{}' ({}): its centre is "
+                                    "{:.6g} m behind the plane through {} with normal {}; expected every "
+                                    "particle on the side the normal points to",
+                                    p.id, vec_text(p.position), wall.name, wall_where(w), -gap,
+                                    vec_text(wall.point), vec_text(wall.normal)));
                 } else {
                     const double rho = norm(rel - dot(rel, wall.axis) * wall.axis);
                     gap = wall.radius - rho;
                     if (!(gap >= 0.0))
-                        fail_at(i, fmt::format("particle {} at {} lies outside the cylinder wall '{}' ({}): its centre "
-                                               "is {:.6g} m from the axis, beyond the radius {:.6g} m; expected every "
-                                               "particle inside the cylinder",
-                                               p.id, vec_text(p.position), wall.name, wall_where(w), rho, wall.radius));
+                        fail_at(i,
+                                fmt::format(
+                                    "particle {} at {} lies outside the cylinder wall '{}' ({}): its centre "
+                                    "is {:.6g} m from the axis, beyond the radius {:.6g} m; expected every "
+                                    "particle inside the cylinder",
+                                    p.id, vec_text(p.position), wall.name, wall_where(w), rho, wall.radius));
                 }
                 if (!(gap >= (1.0 - kMaxInitialOverlap) * p.radius))
-                    fail_at(i, fmt::format("particle {} overlaps the wall '{}' ({}) by {:.6g} m, {:.3g} of its radius "
-                                           "{:.6g} m; expected an initial overlap of at most {} of the radius",
-                                           p.id, wall.name, wall_where(w), p.radius - gap, (p.radius - gap) / p.radius,
-                                           p.radius, kMaxInitialOverlap));
+                    fail_at(i,
+                            fmt::format(
+                                "particle {} overlaps the wall '{}' ({}) by {:.6g} m, {:.3g} of its radius "
+                                "{:.6g} m; expected an initial overlap of at most {} of the radius",
+                                p.id, wall.name, wall_where(w), p.radius - gap, (p.radius - gap) / p.radius,
+                                p.radius, kMaxInitialOverlap));
             }
         }
     }
@@ -235,10 +244,11 @@ private:
             if (box_.periodic[k]) d[k] -= box_.length(k) * std::round(d[k] / box_.length(k));
         const double overlap = p.radius + q.radius - norm(d), smaller = std::min(p.radius, q.radius);
         fail_at(bad_late,
-                fmt::format("particle {} overlaps particle {} (line {}) by {:.6g} m, {:.3g} of the smaller radius "
-                            "{:.6g} m; expected an initial overlap of at most {} of the smaller radius (is a row "
-                            "repeated, or a diameter given as the radius?)",
-                            p.id, q.id, q.line, overlap, overlap / smaller, smaller, kMaxInitialOverlap));
+                fmt::format(
+                    "particle {} overlaps particle {} (line {}) by {:.6g} m, {:.3g} of the smaller radius "
+                    "{:.6g} m; expected an initial overlap of at most {} of the smaller radius (is a row "
+                    "repeated, or a diameter given as the radius?)",
+                    p.id, q.id, q.line, overlap, overlap / smaller, smaller, kMaxInitialOverlap));
     }
 
     const Case& c_;
@@ -248,6 +258,8 @@ private:
 
 }  // namespace
 
-void check_particle_placement(const Case& c) { Placement(c).check(); }
+void check_particle_placement(const Case& c) {
+    Placement(c).check();
+}
 
 }  // namespace sdem

@@ -29,11 +29,21 @@ using KeyList = std::vector<std::string_view>;
 using Check = bool (*)(double);
 
 // Value checks; NaN fails every one of them because every comparison with NaN is false.
-inline bool any_finite(double v) { return std::isfinite(v); }
-inline bool positive(double v) { return v > 0.0; }  // +inf allowed (rigid modulus)
-inline bool positive_finite(double v) { return v > 0.0 && std::isfinite(v); }
-inline bool non_negative_finite(double v) { return v >= 0.0 && std::isfinite(v); }
-inline bool open_unit_closed(double v) { return v > 0.0 && v <= 1.0; }  // (0, 1]
+inline bool any_finite(double v) {
+    return std::isfinite(v);
+}
+inline bool positive(double v) {
+    return v > 0.0;
+}  // +inf allowed (rigid modulus)
+inline bool positive_finite(double v) {
+    return v > 0.0 && std::isfinite(v);
+}
+inline bool non_negative_finite(double v) {
+    return v >= 0.0 && std::isfinite(v);
+}
+inline bool open_unit_closed(double v) {
+    return v > 0.0 && v <= 1.0;
+}  // (0, 1]
 
 // A table being read, with the key path that names it in messages ("" for the document root).
 struct Section {
@@ -46,7 +56,9 @@ struct Section {
     }
 };
 
-inline int line_of(const toml::node& n) { return static_cast<int>(n.source().begin.line); }
+inline int line_of(const toml::node& n) {
+    return static_cast<int>(n.source().begin.line);
+}
 
 inline std::string join(const std::vector<std::string>& items) {
     std::string out;
@@ -106,7 +118,7 @@ inline std::string describe(const toml::node& n) {
 // Reads sections of one case file into `c`, recording the line of every key it finds in
 // Case::key_lines so that later checks can still name it.
 class SectionReader {
-public:
+  public:
     SectionReader(const std::string& file, Case& c, std::vector<Override> overrides)
         : file_(file), c_(c), overrides_(std::move(overrides)) {}
 
@@ -116,7 +128,8 @@ public:
             return b.size() > a.size() && b.starts_with(a) && (b[a.size()] == '.' || b[a.size()] == '[');
         };
         for (auto o = overrides_.rbegin(); o != overrides_.rend(); ++o)
-            if (!key.empty() && (key == o->reader_path || related(key, o->reader_path) || related(o->reader_path, key)))
+            if (!key.empty() &&
+                (key == o->reader_path || related(key, o->reader_path) || related(o->reader_path, key)))
                 throw InputError(fmt::format("{}: key '{}': {}", o->shown, key, message));
         throw InputError(input_error_message(file_, line, key, message));
     }
@@ -133,16 +146,17 @@ public:
 
     // Every key of `s` must be in `allowed`; a key of `other` (a sibling variant's, such as a
     // cylinder's key in a plane wall) is named as such.
-    void check_keys(const Section& s, const KeyList& allowed, std::string_view what, const KeyList& other = {},
-                    std::string_view other_what = {}) const {
+    void check_keys(const Section& s, const KeyList& allowed, std::string_view what,
+                    const KeyList& other = {}, std::string_view other_what = {}) const {
         for (auto&& [k, v] : *s.table) {
             if (contains(allowed, k.str())) continue;
             int l = key_line(s, k.str());
             if (contains(other, k.str()))
                 fail(l, s.key(k.str()),
-                     fmt::format("this key belongs to {}, not to {}; the allowed keys are: {}", other_what, what,
-                                 join(allowed)));
-            fail(l, s.key(k.str()), fmt::format("unknown key in {}; the allowed keys are: {}", what, join(allowed)));
+                     fmt::format("this key belongs to {}, not to {}; the allowed keys are: {}", other_what,
+                                 what, join(allowed)));
+            fail(l, s.key(k.str()),
+                 fmt::format("unknown key in {}; the allowed keys are: {}", what, join(allowed)));
         }
     }
 
@@ -150,7 +164,8 @@ public:
     const toml::node* find(const Section& s, std::string_view key, bool required, std::string_view expected) {
         const toml::node* n = s.table->get(key);
         if (!n) {
-            if (required) fail(s.line, s.key(key), fmt::format("this required key is missing; expected {}", expected));
+            if (required)
+                fail(s.line, s.key(key), fmt::format("this required key is missing; expected {}", expected));
             return nullptr;
         }
         c_.key_lines[s.key(key)] = key_line(s, key);
@@ -186,8 +201,8 @@ public:
     }
 
     // Integers only: a float here is a mistake worth reporting (threads = 2.5).
-    std::optional<std::int64_t> integer(const Section& s, std::string_view key, bool required, std::int64_t lo,
-                                        std::int64_t hi, std::string_view expected) {
+    std::optional<std::int64_t> integer(const Section& s, std::string_view key, bool required,
+                                        std::int64_t lo, std::int64_t hi, std::string_view expected) {
         const toml::node* n = find(s, key, required, expected);
         if (!n) return std::nullopt;
         auto i = n->as_integer();
@@ -252,8 +267,8 @@ public:
     }
 
     // An array of `size` booleans.
-    std::optional<std::vector<bool>> booleans(const Section& s, std::string_view key, bool required, std::size_t size,
-                                              std::string_view expected) {
+    std::optional<std::vector<bool>> booleans(const Section& s, std::string_view key, bool required,
+                                              std::size_t size, std::string_view expected) {
         const toml::node* n = find(s, key, required, expected);
         if (!n) return std::nullopt;
         auto a = n->as_array();
@@ -269,7 +284,8 @@ public:
         return out;
     }
 
-    std::optional<Vec3> vec3(const Section& s, std::string_view key, bool required, std::string_view expected) {
+    std::optional<Vec3> vec3(const Section& s, std::string_view key, bool required,
+                             std::string_view expected) {
         auto v = numbers(s, key, required, 3, any_finite, expected);
         if (!v) return std::nullopt;
         return Vec3{(*v)[0], (*v)[1], (*v)[2]};
@@ -318,8 +334,7 @@ public:
         return out;
     }
 
-
-protected:
+  protected:
     std::string file_;
     Case& c_;
     std::vector<Override> overrides_;

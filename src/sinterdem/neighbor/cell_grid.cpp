@@ -114,8 +114,8 @@ int neighbour_cells(const CellGrid& g, const std::array<int, 3>& c,
                     nb[k] = v;
                 }
                 if (skip) continue;
-                out[count++] = {static_cast<std::uint32_t>(g.index(nb)), image_code(shift[0], shift[1], shift[2]),
-                                dx == 0 && dy == 0 && dz == 0};
+                out[count++] = {static_cast<std::uint32_t>(g.index(nb)),
+                                image_code(shift[0], shift[1], shift[2]), dx == 0 && dy == 0 && dz == 0};
             }
     return count;
 }
@@ -213,12 +213,13 @@ void build_pair_list(const CellGrid& grid, const PeriodicBox& box, std::span<con
         const std::size_t threads = partners.size();
         // Contiguous ranges of cells with about equal numbers of particles.
         auto cell_of_particle = [&](std::size_t p) {
-            return static_cast<std::size_t>(
-                std::upper_bound(grid.cell_start.begin(), grid.cell_start.end(), static_cast<std::uint32_t>(p)) -
-                grid.cell_start.begin() - 1);
+            return static_cast<std::size_t>(std::upper_bound(grid.cell_start.begin(), grid.cell_start.end(),
+                                                             static_cast<std::uint32_t>(p)) -
+                                            grid.cell_start.begin() - 1);
         };
         const std::size_t c0 = t == 0 ? 0 : std::min(nc, cell_of_particle(n * t / threads) + 1);
-        const std::size_t c1 = t + 1 == threads ? nc : std::min(nc, cell_of_particle(n * (t + 1) / threads) + 1);
+        const std::size_t c1 =
+            t + 1 == threads ? nc : std::min(nc, cell_of_particle(n * (t + 1) / threads) + 1);
         std::vector<std::uint32_t>& pj = partners[t];
         std::vector<std::uint8_t>& pi = images[t];
         pj.resize(8 * std::size_t(grid.cell_start[c1] - grid.cell_start[c0]));
@@ -229,7 +230,8 @@ void build_pair_list(const CellGrid& grid, const PeriodicBox& box, std::span<con
         std::uint32_t* const counts = out.begin.data();
         std::uint32_t* kept_j = pj.data();
         std::uint8_t* kept_image = pi.data();
-        const detail::CandidateScan scan{x.data(), radius.data(), px.data(), py.data(), pz.data(), pr.data(), skin};
+        const detail::CandidateScan scan{x.data(),  radius.data(), px.data(), py.data(),
+                                         pz.data(), pr.data(),     skin};
         std::size_t used = 0;
         Neighbour nb[27];
         CellRange rows[27];
@@ -253,7 +255,8 @@ void build_pair_list(const CellGrid& grid, const PeriodicBox& box, std::span<con
                 kept_image = pi.data();
             }
             for (int e = 0; e < m; ++e)
-                runs[e] = {start[rows[e].first], start[rows[e].last + 1], shifts[rows[e].image], rows[e].image};
+                runs[e] = {start[rows[e].first], start[rows[e].last + 1], shifts[rows[e].image],
+                           rows[e].image};
             for (std::uint32_t i = a; i < b; ++i) {
                 const std::size_t before = used;
                 used = list_candidates(scan, i, runs, m, kept_j, kept_image, used);
@@ -290,7 +293,8 @@ void build_pair_list(const CellGrid& grid, const PeriodicBox& box, std::span<con
     std::vector<std::pair<std::uint32_t, std::uint32_t>> late;  // (partner, pair)
     if (layers > 2)
         for (std::uint32_t k = out.begin[out.layer_begin[0]]; k < out.begin[out.layer_begin[1]]; ++k)
-            if (out.partner[k] >= out.layer_begin[2]) late.emplace_back(out.partner[k], static_cast<std::uint32_t>(k));
+            if (out.partner[k] >= out.layer_begin[2])
+                late.emplace_back(out.partner[k], static_cast<std::uint32_t>(k));
     std::sort(late.begin(), late.end());
     out.late_begin.assign(n + 1, 0);
     out.late.resize(late.size());
@@ -299,7 +303,7 @@ void build_pair_list(const CellGrid& grid, const PeriodicBox& box, std::span<con
         out.late[e] = late[e].second;
     }
     for (std::size_t i = 0; i < n; ++i) out.late_begin[i + 1] += out.late_begin[i];
-    }
+}
 
 void transpose_pair_list(PairList& out) {
     const std::size_t n = out.begin.size() - 1, m = out.partner.size();
@@ -309,7 +313,8 @@ void transpose_pair_list(PairList& out) {
     for (std::size_t i = 0; i < n; ++i) out.as_partner_begin[i + 1] += out.as_partner_begin[i];
     std::vector<std::uint32_t> fill(out.as_partner_begin.begin(), out.as_partner_begin.end() - 1);
     out.as_partner.resize(m);
-    for (std::size_t k = 0; k < m; ++k) out.as_partner[fill[out.partner[k]]++] = static_cast<std::uint32_t>(k);
+    for (std::size_t k = 0; k < m; ++k)
+        out.as_partner[fill[out.partner[k]]++] = static_cast<std::uint32_t>(k);
 }
 
 bool pair_list_may_miss_contact(const CellGrid& grid, const PeriodicBox& box, std::span<const Vec3> x_build,

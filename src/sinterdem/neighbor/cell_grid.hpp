@@ -39,10 +39,10 @@ CellGrid make_grid(const PeriodicBox& box, std::span<const Vec3> x, double min_c
 std::vector<std::uint32_t> sort_by_cell(CellGrid& grid, std::span<const Vec3> x);
 
 struct PairList {
-    std::vector<std::uint32_t> begin;     // n + 1: pairs of i are [begin[i], begin[i+1])
-    std::vector<std::uint32_t> partner;   // j > i
-    std::vector<std::uint32_t> owner;     // i of each pair
-    std::vector<std::uint8_t> image;      // PeriodicBox image code of j
+    std::vector<std::uint32_t> begin;    // n + 1: pairs of i are [begin[i], begin[i+1])
+    std::vector<std::uint32_t> partner;  // j > i
+    std::vector<std::uint32_t> owner;    // i of each pair
+    std::vector<std::uint8_t> image;     // PeriodicBox image code of j
     // Transpose: pair indices in which particle p is the partner j, in increasing pair order;
     // empty until transpose_pair_list() (the force pass does not need it, the stress analysis does).
     std::vector<std::uint32_t> as_partner_begin;  // n + 1

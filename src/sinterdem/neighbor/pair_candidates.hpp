@@ -30,8 +30,9 @@ struct CandidateScan {
 // Writes every candidate j > i of the m runs to kept_j[used...] and its image to
 // kept_image[used...], advancing `used` past those within the cut-off, in order; returns the new
 // `used`. Either array may be written up to eight entries past the kept ones.
-using ListCandidatesFn = std::size_t(const CandidateScan& scan, std::uint32_t i, const CandidateRun* runs, int m,
-                                     std::uint32_t* kept_j, std::uint8_t* kept_image, std::size_t used);
+using ListCandidatesFn = std::size_t(const CandidateScan& scan, std::uint32_t i, const CandidateRun* runs,
+                                     int m, std::uint32_t* kept_j, std::uint8_t* kept_image,
+                                     std::size_t used);
 
 ListCandidatesFn list_candidates_base;    // cell_grid.cpp
 ListCandidatesFn list_candidates_avx512;  // pair_list_avx512.cpp, eight candidates per vector

@@ -4,10 +4,10 @@
 #include <sys/file.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <cstring>
 #include <fstream>
-#include <algorithm>
 #include <optional>
 #include <sstream>
 #include <stdexcept>
@@ -115,7 +115,8 @@ bool is_result_name(const fs::path& rel) {
 
 std::optional<FolderLock> FolderLock::try_lock(const fs::path& dir) {
     const int fd = ::open(dir.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
-    if (fd < 0) throw InputError(fmt::format("cannot open the folder {}: {}", dir.string(), std::strerror(errno)));
+    if (fd < 0)
+        throw InputError(fmt::format("cannot open the folder {}: {}", dir.string(), std::strerror(errno)));
     int rc;
     do {
         rc = ::flock(fd, LOCK_EX | LOCK_NB);
@@ -154,7 +155,8 @@ bool RunFolder::holds_results(const fs::path& dir) {
     return !listed || !listed->empty();
 }
 
-RunFolder RunFolder::prepare(const fs::path& dir, bool force, bool resume, const std::vector<RunInput>& inputs) {
+RunFolder RunFolder::prepare(const fs::path& dir, bool force, bool resume,
+                             const std::vector<RunInput>& inputs) {
     const std::string shown = dir.string();
     if (force && resume) {
         throw InputError("--force and --resume cannot be combined: --force discards the run in " + shown +
@@ -173,11 +175,13 @@ RunFolder RunFolder::prepare(const fs::path& dir, bool force, bool resume, const
     // processes started at the same moment cannot both find the folder free.
     std::optional<FolderLock> lock = FolderLock::try_lock(dir);
     if (!lock)
-        throw InputError(fmt::format("{} is in use: another sinterdem process (a run, generate, sweep or report) is "
-                                     "writing into it now; wait until it has ended, or choose another output folder",
-                                     shown));
+        throw InputError(
+            fmt::format("{} is in use: another sinterdem process (a run, generate, sweep or report) is "
+                        "writing into it now; wait until it has ended, or choose another output folder",
+                        shown));
     if (::access(dir.c_str(), W_OK | X_OK) != 0)
-        throw InputError(fmt::format("cannot write into the output folder {}: {}", shown, std::strerror(errno)));
+        throw InputError(
+            fmt::format("cannot write into the output folder {}: {}", shown, std::strerror(errno)));
 
     RunFolder folder(dir, std::move(*lock));
     const fs::path manifest = dir / kManifestName;
@@ -191,14 +195,16 @@ RunFolder RunFolder::prepare(const fs::path& dir, bool force, bool resume, const
             const auto rel = inside(dir, input.path);
             if (!rel) continue;
             const std::string name = rel->generic_string();
-            const bool listed_here = listed && std::find(listed->begin(), listed->end(), name) != listed->end();
+            const bool listed_here =
+                listed && std::find(listed->begin(), listed->end(), name) != listed->end();
             if (!is_result_name(*rel) && !(force && listed_here)) continue;
             const std::string why = force && listed_here
                                         ? "the earlier run there wrote it, so --force would delete it"
                                         : "under a name of the results a run writes there";
-            throw InputError(fmt::format("{} {} is in the output folder {}, {}; keep the inputs outside the output "
-                                         "folder, or choose another output folder (e.g. --out {})",
-                                         input.what, input.path.string(), shown, why, (dir / "run").string()));
+            throw InputError(
+                fmt::format("{} {} is in the output folder {}, {}; keep the inputs outside the output "
+                            "folder, or choose another output folder (e.g. --out {})",
+                            input.what, input.path.string(), shown, why, (dir / "run").string()));
         }
     }
 

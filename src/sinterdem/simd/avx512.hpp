@@ -55,7 +55,7 @@ inline void transpose_8x8(const __m512d r[8], __m512d row[8]) {
         t[2 * q] = _mm512_unpacklo_pd(r[2 * q], r[2 * q + 1]);      // lanes 0, 2, 4, 6 of the two
         t[2 * q + 1] = _mm512_unpackhi_pd(r[2 * q], r[2 * q + 1]);  // lanes 1, 3, 5, 7
     }
-    for (int h = 0; h < 2; ++h)      // inputs 0-3 and 4-7
+    for (int h = 0; h < 2; ++h)        // inputs 0-3 and 4-7
         for (int o = 0; o < 2; ++o) {  // even and odd lanes
             const __m512d a = t[4 * h + o], b = t[4 * h + 2 + o];
             u[4 * h + o] = _mm512_shuffle_f64x2(a, b, _MM_SHUFFLE(2, 0, 2, 0));      // lanes o, 4 + o
@@ -68,7 +68,9 @@ inline void transpose_8x8(const __m512d r[8], __m512d row[8]) {
     }
 }
 
-inline __m512i lanes(const long long (&e)[8]) { return _mm512_loadu_si512(e); }
+inline __m512i lanes(const long long (&e)[8]) {
+    return _mm512_loadu_si512(e);
+}
 
 // Eight Vec3 in a row (24 doubles in three vectors) into their x, y and z components.
 inline void deinterleave3(__m512d p, __m512d q, __m512d r, __m512d& x, __m512d& y, __m512d& z) {
@@ -91,10 +93,14 @@ inline void interleave3(__m512d x, __m512d y, __m512d z, __m512d& p, __m512d& q,
 }
 
 // The 24-bit mask of the doubles of the Vec3 whose lanes are set in m (each bit three times).
-inline std::uint32_t triple(std::uint32_t m) { return _pdep_u32(m, 0x249249u) * 7u; }
+inline std::uint32_t triple(std::uint32_t m) {
+    return _pdep_u32(m, 0x249249u) * 7u;
+}
 
 // A Vec3 as the first three lanes of four (the fourth 0).
-inline __m256d load3(const Vec3& a) { return _mm256_maskz_loadu_pd(0x7, &a.x); }
+inline __m256d load3(const Vec3& a) {
+    return _mm256_maskz_loadu_pd(0x7, &a.x);
+}
 
 // The first `count` (1 to 8) of the Vec3 at src, as x, y and z vectors (lanes past count are 0).
 inline void load_vec3s(const Vec3* src, int count, __m512d& x, __m512d& y, __m512d& z) {
@@ -121,8 +127,12 @@ inline void store_vec3s(Vec3* dst, __mmask8 m, __m512d x, __m512d y, __m512d z) 
 }
 
 // The smaller of two counts (std::min would be a template shared with other files).
-inline std::uint32_t min_u32(std::uint32_t a, std::uint32_t b) { return b < a ? b : a; }
-inline int min_int(int a, int b) { return b < a ? b : a; }
+inline std::uint32_t min_u32(std::uint32_t a, std::uint32_t b) {
+    return b < a ? b : a;
+}
+inline int min_int(int a, int b) {
+    return b < a ? b : a;
+}
 
 }  // namespace
 }  // namespace sdem::simd::avx512

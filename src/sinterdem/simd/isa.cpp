@@ -41,8 +41,8 @@ struct State {
         if (!asked)
             request_error = std::string("SINTERDEM_ISA=") + env + ": expected base, avx2 or avx512";
         else if (*asked > cpu)
-            request_error =
-                std::string("SINTERDEM_ISA=") + env + ": this processor runs at most " + std::string(isa_name(cpu));
+            request_error = std::string("SINTERDEM_ISA=") + env + ": this processor runs at most " +
+                            std::string(isa_name(cpu));
         else
             active.store(static_cast<int>(*asked), std::memory_order_relaxed);
     }
@@ -57,9 +57,12 @@ State& state() {
 
 std::string_view isa_name(Isa isa) {
     switch (isa) {
-        case Isa::base: return "base";
-        case Isa::avx2: return "avx2";
-        case Isa::avx512: return "avx512";
+        case Isa::base:
+            return "base";
+        case Isa::avx2:
+            return "avx2";
+        case Isa::avx512:
+            return "avx512";
     }
     return "?";
 }
@@ -70,17 +73,26 @@ std::optional<Isa> parse_isa(std::string_view name) {
     return std::nullopt;
 }
 
-Isa cpu_isa() { return state().cpu; }
+Isa cpu_isa() {
+    return state().cpu;
+}
 
-std::span<const Isa> supported_isas() { return {kIsas, static_cast<std::size_t>(cpu_isa()) + 1}; }
+std::span<const Isa> supported_isas() {
+    return {kIsas, static_cast<std::size_t>(cpu_isa()) + 1};
+}
 
-Isa active_isa() { return static_cast<Isa>(state().active.load(std::memory_order_relaxed)); }
+Isa active_isa() {
+    return static_cast<Isa>(state().active.load(std::memory_order_relaxed));
+}
 
-const std::string& isa_request_error() { return state().request_error; }
+const std::string& isa_request_error() {
+    return state().request_error;
+}
 
 Isa use_isa(Isa isa) {
     if (isa > cpu_isa())
-        throw std::invalid_argument("use_isa: this processor runs at most " + std::string(isa_name(cpu_isa())));
+        throw std::invalid_argument("use_isa: this processor runs at most " +
+                                    std::string(isa_name(cpu_isa())));
     return static_cast<Isa>(state().active.exchange(static_cast<int>(isa), std::memory_order_relaxed));
 }
 

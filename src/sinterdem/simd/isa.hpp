@@ -54,13 +54,13 @@ Isa use_isa(Isa isa);
 
 // use_isa for a scope.
 class ScopedIsa {
-public:
+  public:
     explicit ScopedIsa(Isa isa) : previous_(use_isa(isa)) {}
     ~ScopedIsa() { use_isa(previous_); }
     ScopedIsa(const ScopedIsa&) = delete;
     ScopedIsa& operator=(const ScopedIsa&) = delete;
 
-private:
+  private:
     Isa previous_;
 };
 

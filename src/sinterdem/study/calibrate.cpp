@@ -29,8 +29,8 @@
 #include <nlohmann/json.hpp>
 
 #include "sinterdem/core/error.hpp"
-#include "sinterdem/driver/checkpoint.hpp"
 #include "sinterdem/core/interrupt.hpp"
+#include "sinterdem/driver/checkpoint.hpp"
 #include "sinterdem/driver/run.hpp"
 #include "sinterdem/io/case_reader.hpp"
 #include "sinterdem/output/atomic_file.hpp"
@@ -478,8 +478,8 @@ pid_t start_run_process(const Case& c, const RunOptions& ro) {
     std::fflush(nullptr);
     const pid_t pid = ::fork();
     if (pid < 0)
-        throw RuntimeFailure(fmt::format("cannot start a process for the run in {}: {}", ro.out_dir,
-                                         std::strerror(errno)));
+        throw RuntimeFailure(
+            fmt::format("cannot start a process for the run in {}: {}", ro.out_dir, std::strerror(errno)));
     if (pid == 0) {
         ::setpgid(0, 0);
         int code = kExitRuntime;
@@ -525,7 +525,7 @@ std::vector<int> run_processes(const std::vector<ProcessRun>& runs, int jobs, bo
             int status = 0;
             const pid_t r = ::waitpid(it->first, &status, WNOHANG);
             if (r == it->first || (r < 0 && errno == ECHILD)) {
-                codes[it->second] = r < 0                ? kExitRuntime
+                codes[it->second] = r < 0                 ? kExitRuntime
                                     : WIFEXITED(status)   ? WEXITSTATUS(status)
                                     : WIFSIGNALED(status) ? 128 + WTERMSIG(status)
                                                           : kExitRuntime;
@@ -615,8 +615,8 @@ class Calibration {
     std::map<std::string, std::size_t> seen_;  // hash -> first evaluation
     int runs_done_ = 0, cache_hits_ = 0;
     int jobs_ = 1;
-    int case_threads_ = 0;               // [simulation].threads of the case
-    std::set<std::string> prefetched_;   // hashes run ahead this time (they count as new runs)
+    int case_threads_ = 0;              // [simulation].threads of the case
+    std::set<std::string> prefetched_;  // hashes run ahead this time (they count as new runs)
     bool columns_checked_ = false;
     std::exception_ptr error_;
     nlopt_opt current_ = nullptr;
@@ -913,8 +913,9 @@ Evaluation Calibration::evaluate(const std::vector<double>& u, const std::string
     } else {
         const Case c = case_for(p.overrides);
         const RunOptions ro = run_options(run_dir);
-        const std::string announce = fmt::format("sinterdem calibrate: run {} ({}{}) -> {}\n", evals_.size() + 1,
-                                                 phase, ro.resume ? ", resumed" : "", run_dir.string());
+        const std::string announce =
+            fmt::format("sinterdem calibrate: run {} ({}{}) -> {}\n", evals_.size() + 1, phase,
+                        ro.resume ? ", resumed" : "", run_dir.string());
         int code = kExitOk;
         if (jobs_ > 1) {
             // In a process of its own, so that this one never starts OpenMP threads and can fork.

@@ -39,7 +39,8 @@ fs::path find_report_script() {
     if (const char* env = std::getenv("SINTERDEM_REPORT_SCRIPT"); env && *env) candidates.emplace_back(env);
     if (const fs::path dir = executable_dir(); !dir.empty()) {
         candidates.push_back(dir / ".." / "share" / "sinterdem" / kScript);  // installed
-        candidates.push_back(dir / ".." / "tools" / "report" / kScript);     // build folder inside the source tree
+        candidates.push_back(dir / ".." / "tools" / "report" /
+                             kScript);  // build folder inside the source tree
     }
 #ifdef SINTERDEM_SOURCE_DIR
     candidates.push_back(fs::path(SINTERDEM_SOURCE_DIR) / "tools" / "report" / kScript);
@@ -51,18 +52,19 @@ fs::path find_report_script() {
         looked += fmt::format("{}{}", looked.empty() ? "" : ", ", c.lexically_normal().string());
     }
     throw std::runtime_error(fmt::format(
-        "the report script {} was not found (looked at: {}); set SINTERDEM_REPORT_SCRIPT to its path", kScript,
-        looked));
+        "the report script {} was not found (looked at: {}); set SINTERDEM_REPORT_SCRIPT to its path",
+        kScript, looked));
 }
 
 int run_report_script(const std::vector<std::string>& args) {
     const char* env = std::getenv("SINTERDEM_PYTHON");
     const std::string python = env && *env ? env : kPython;
     if (access(python.c_str(), X_OK) != 0)
-        throw std::runtime_error(fmt::format(
-            "{} is missing, and the plots need it with matplotlib: install the Debian package python3-matplotlib "
-            "(apt-get install python3-matplotlib)",
-            python));
+        throw std::runtime_error(
+            fmt::format("{} is missing, and the plots need it with matplotlib: install the Debian package "
+                        "python3-matplotlib "
+                        "(apt-get install python3-matplotlib)",
+                        python));
     const fs::path script = find_report_script();
     // -E: PYTHONPATH/PYTHONHOME of another interpreter (pyenv, conda) must not leak into the system one.
     std::vector<std::string> argv_s{python, "-E", script.string()};
@@ -77,7 +79,8 @@ int run_report_script(const std::vector<std::string>& args) {
         throw std::runtime_error(fmt::format("cannot start {}: {}", python, std::strerror(rc)));
     int status = 0;
     while (waitpid(pid, &status, 0) < 0)
-        if (errno != EINTR) throw std::runtime_error(fmt::format("waiting for {} failed: {}", python, std::strerror(errno)));
+        if (errno != EINTR)
+            throw std::runtime_error(fmt::format("waiting for {} failed: {}", python, std::strerror(errno)));
     if (!WIFEXITED(status))
         throw std::runtime_error(fmt::format("the report script {} was killed by signal {}", script.string(),
                                              WIFSIGNALED(status) ? WTERMSIG(status) : 0));
@@ -88,20 +91,22 @@ int run_report_script(const std::vector<std::string>& args) {
 int report_command(const std::string& dir) {
     std::error_code ec;
     if (!fs::is_directory(dir, ec))
-        throw InputError(fmt::format("{} is not a folder; expected the output folder of a run (sinterdem run ... --out DIR)",
-                                     dir));
+        throw InputError(fmt::format(
+            "{} is not a folder; expected the output folder of a run (sinterdem run ... --out DIR)", dir));
     if (!fs::is_regular_file(fs::path(dir) / "history.csv", ec))
-        throw InputError(fmt::format("{} has no history.csv, so it is not the output folder of a run; expected a folder "
-                                     "written by sinterdem run ... --out DIR",
-                                     dir));
+        throw InputError(
+            fmt::format("{} has no history.csv, so it is not the output folder of a run; expected a folder "
+                        "written by sinterdem run ... --out DIR",
+                        dir));
     // The report adds its files to the run's manifest: never while a run (or another report)
     // rewrites it. The lock is held until the script has ended.
     const std::optional<FolderLock> lock = FolderLock::try_lock(dir);
     if (!lock)
-        throw InputError(fmt::format("{} is in use: a sinterdem run (or another report) is writing into it now; "
-                                     "report it when the run has ended, or after stopping it with Ctrl-C or SIGTERM "
-                                     "(--resume continues it)",
-                                     dir));
+        throw InputError(
+            fmt::format("{} is in use: a sinterdem run (or another report) is writing into it now; "
+                        "report it when the run has ended, or after stopping it with Ctrl-C or SIGTERM "
+                        "(--resume continues it)",
+                        dir));
     return run_report_script({"run", dir});
 }
 

@@ -13,8 +13,8 @@
 #include <nlohmann/json.hpp>
 
 #include "sinterdem/core/error.hpp"
-#include "sinterdem/driver/checkpoint.hpp"
 #include "sinterdem/core/interrupt.hpp"
+#include "sinterdem/driver/checkpoint.hpp"
 #include "sinterdem/driver/run.hpp"
 #include "sinterdem/io/case_reader.hpp"
 #include "sinterdem/output/atomic_file.hpp"
@@ -80,7 +80,9 @@ std::string number_text(const nlohmann::json& j) {
 
 // The statistics of the particle hydrostatic stress that sweep.csv has columns for: these first, in
 // this order, then whatever else summary.json offers for a phase (p01, p99), in its order.
-std::vector<std::string> initial_statistics() { return {"mean", "std", "min", "max"}; }
+std::vector<std::string> initial_statistics() {
+    return {"mean", "std", "min", "max"};
+}
 
 // Final density and macro stresses from history.csv; particle statistics of the latest snapshot
 // in summary.json (every number of a phase's object but its count), with the phases and statistics
@@ -110,11 +112,13 @@ void collect(const fs::path& dir, RunResult& r, std::vector<std::string>& phases
     r.fields["snapshot"] = stage;
     if (!latest->contains("particle_hydrostatic")) return;
     for (const auto& [phase, stats] : (*latest)["particle_hydrostatic"].items()) {
-        if (phase != "all" && std::find(phases.begin(), phases.end(), phase) == phases.end()) phases.push_back(phase);
+        if (phase != "all" && std::find(phases.begin(), phases.end(), phase) == phases.end())
+            phases.push_back(phase);
         if (!stats.is_object()) continue;
         for (const auto& [q, value] : stats.items()) {
             if (q == "count" || !(value.is_number() || value.is_null())) continue;
-            if (std::find(statistics.begin(), statistics.end(), q) == statistics.end()) statistics.push_back(q);
+            if (std::find(statistics.begin(), statistics.end(), q) == statistics.end())
+                statistics.push_back(q);
             r.fields[fmt::format("{}_hydrostatic_{}", phase, q)] = number_text(value);
         }
     }
@@ -144,7 +148,8 @@ Progress run_progress(const fs::path& dir) {
 }  // namespace
 
 SweepSpec parse_vary(const std::string& vary) {
-    constexpr std::string_view kExpected = "expected KEY=V1,V2,... such as --vary stage.sintering.temperature=1573,1673";
+    constexpr std::string_view kExpected =
+        "expected KEY=V1,V2,... such as --vary stage.sintering.temperature=1573,1673";
     const auto eq = vary.find('=');
     SweepSpec spec;
     if (eq == std::string::npos) throw InputError(fmt::format("--vary {}: {}", vary, kExpected));
@@ -157,8 +162,10 @@ SweepSpec parse_vary(const std::string& vary) {
     char quote = 0;
     auto push = [&] {
         const auto b = cur.find_first_not_of(" \t");
-        const std::string v = b == std::string::npos ? std::string() : cur.substr(b, cur.find_last_not_of(" \t") - b + 1);
-        if (v.empty()) throw InputError(fmt::format("--vary {}: an empty value in the list; {}", vary, kExpected));
+        const std::string v =
+            b == std::string::npos ? std::string() : cur.substr(b, cur.find_last_not_of(" \t") - b + 1);
+        if (v.empty())
+            throw InputError(fmt::format("--vary {}: an empty value in the list; {}", vary, kExpected));
         if (std::find(spec.values.begin(), spec.values.end(), v) != spec.values.end())
             throw InputError(fmt::format("--vary {}: the value {} is listed twice", vary, v));
         spec.values.push_back(v);
@@ -205,8 +212,8 @@ int run_sweep(const SweepOptions& o) {
     const fs::path dir(o.out_dir);
 
     if (o.force && o.resume)
-        throw InputError("--force and --resume cannot be combined: --force discards the sweep in " + o.out_dir +
-                         " that --resume would continue");
+        throw InputError("--force and --resume cannot be combined: --force discards the sweep in " +
+                         o.out_dir + " that --resume would continue");
 
     // Every case is read and validated before the first run, so a bad value costs nothing.
     read_case(o.case_path, o.overrides);
@@ -221,8 +228,9 @@ int run_sweep(const SweepOptions& o) {
         // Two spellings of one value (300 and 3e2) give the same resolved case: the same run twice.
         const auto [it, fresh] = seen.emplace(case_fingerprint(cases.back()), v);
         if (!fresh)
-            throw InputError(fmt::format("--vary {}: the values {} and {} are the same value of {}; list each value once",
-                                         o.vary, it->second, v, spec.key));
+            throw InputError(
+                fmt::format("--vary {}: the values {} and {} are the same value of {}; list each value once",
+                            o.vary, it->second, v, spec.key));
         std::string name = slug(spec.key) + "=" + slug(v);
         for (int k = 2; used.count(name); ++k) name = fmt::format("{}={}_{}", slug(spec.key), slug(v), k);
         used.insert(name);
@@ -230,19 +238,20 @@ int run_sweep(const SweepOptions& o) {
     }
     std::error_code ec;
     if (fs::exists(dir / "history.csv", ec))
-        throw InputError(fmt::format("{} holds a single run (history.csv); expected a new or a sweep folder for --out",
-                                     dir.string()));
+        throw InputError(fmt::format(
+            "{} holds a single run (history.csv); expected a new or a sweep folder for --out", dir.string()));
     if (o.resume && !fs::exists(dir / RunFolder::kManifestName, ec))
-        throw InputError(fmt::format("{} holds no sweep to resume; run the sweep without --resume to start it",
-                                     dir.string()));
+        throw InputError(fmt::format(
+            "{} holds no sweep to resume; run the sweep without --resume to start it", dir.string()));
     if (!o.force && !o.resume) {
         if (RunFolder::holds_results(dir) || fs::exists(dir / "sweep.csv", ec))
-            throw InputError(fmt::format("{} holds the results of another sweep; pass --force to overwrite them",
-                                         dir.string()));
+            throw InputError(fmt::format(
+                "{} holds the results of another sweep; pass --force to overwrite them", dir.string()));
         for (const std::string& f : folders)
             if (RunFolder::holds_results(dir / f))
-                throw InputError(fmt::format("{} holds the results of another run; pass --force to overwrite them",
-                                             (dir / f).string()));
+                throw InputError(
+                    fmt::format("{} holds the results of another run; pass --force to overwrite them",
+                                (dir / f).string()));
     }
     RunFolder folder = RunFolder::prepare(dir, o.force, o.resume);
 
@@ -264,13 +273,14 @@ int run_sweep(const SweepOptions& o) {
         const Progress progress = o.resume ? run_progress(dir / r.folder) : Progress::None;
         if (progress == Progress::Completed || progress == Progress::Failed) {
             // Kept from the interrupted sweep; a failed run would fail the same way again.
-            if (progress == Progress::Failed) r.status = "failed (kept from the earlier sweep; see its summary.json)";
+            if (progress == Progress::Failed)
+                r.status = "failed (kept from the earlier sweep; see its summary.json)";
         } else {
             ro.resume = progress == Progress::Resumable;
             ro.force = ro.force || progress == Progress::Restart;  // the sweep's own folder, never started
             if (!o.quiet)
-                fmt::print(stderr, "sinterdem sweep: run {}/{}: {} = {} -> {}{}\n", k + 1, cases.size(), spec.key,
-                           r.value, (dir / r.folder).string(), ro.resume ? " (resumed)" : "");
+                fmt::print(stderr, "sinterdem sweep: run {}/{}: {} = {} -> {}{}\n", k + 1, cases.size(),
+                           spec.key, r.value, (dir / r.folder).string(), ro.resume ? " (resumed)" : "");
             if (const int signal = pending_interrupt()) {
                 interrupted = interrupt_exit_code(signal);
                 break;
@@ -295,15 +305,16 @@ int run_sweep(const SweepOptions& o) {
         }
         if (r.status != "ok") {
             ++failures;
-            fmt::print(stderr, "sinterdem sweep: the run {} = {} did not finish ({})\n", spec.key, r.value, r.status);
+            fmt::print(stderr, "sinterdem sweep: the run {} = {} did not finish ({})\n", spec.key, r.value,
+                       r.status);
         }
         collect(dir / r.folder, r, phases, statistics);
         results.push_back(std::move(r));
     }
 
-    std::vector<std::string> columns{"key", "value", "folder", "status", "snapshot", "time", "relative_density",
-                                     "sxx", "syy", "szz", "sxx_sint", "syy_sint", "szz_sint", "sxx_ve",
-                                     "syy_ve", "szz_ve"};
+    std::vector<std::string> columns{
+        "key", "value", "folder",   "status",   "snapshot", "time",   "relative_density", "sxx",
+        "syy", "szz",   "sxx_sint", "syy_sint", "szz_sint", "sxx_ve", "syy_ve",           "szz_ve"};
     phases.push_back("all");
     for (const std::string& p : phases)
         for (const std::string& q : statistics) columns.push_back(fmt::format("{}_hydrostatic_{}", p, q));
@@ -313,22 +324,30 @@ int run_sweep(const SweepOptions& o) {
     for (const RunResult& r : results) {
         for (const std::string& c : columns) {
             std::string text;
-            if (c == "key") text = spec.key;
-            else if (c == "value") text = r.value;
-            else if (c == "folder") text = r.folder;
-            else if (c == "status") text = r.status;
-            else if (auto it = r.fields.find(c); it != r.fields.end()) text = it->second;
+            if (c == "key")
+                text = spec.key;
+            else if (c == "value")
+                text = r.value;
+            else if (c == "folder")
+                text = r.folder;
+            else if (c == "status")
+                text = r.status;
+            else if (auto it = r.fields.find(c); it != r.fields.end())
+                text = it->second;
             csv_append(csv, std::string_view(text));
         }
         csv += '\n';
     }
     folder.record("sweep.csv");
     write_file_atomically(folder.path("sweep.csv"), csv);
-    if (!o.quiet) fmt::print(stderr, "sinterdem sweep: {} runs; table in {}\n", results.size(), (dir / "sweep.csv").string());
+    if (!o.quiet)
+        fmt::print(stderr, "sinterdem sweep: {} runs; table in {}\n", results.size(),
+                   (dir / "sweep.csv").string());
     if (interrupted) {
         // No plots: the user asked to stop.
         fmt::print(stderr,
-                   "sinterdem sweep: interrupted; the table so far is in {}; continue the sweep with the same command "
+                   "sinterdem sweep: interrupted; the table so far is in {}; continue the sweep with the "
+                   "same command "
                    "and --resume\n",
                    (dir / "sweep.csv").string());
         return interrupted;
@@ -342,8 +361,8 @@ int run_sweep(const SweepOptions& o) {
         plots = kExitRuntime;
     }
     if (failures > 0) {
-        fmt::print(stderr, "sinterdem: {} of {} runs of the sweep failed; see the status column of {}\n", failures,
-                   results.size(), (dir / "sweep.csv").string());
+        fmt::print(stderr, "sinterdem: {} of {} runs of the sweep failed; see the status column of {}\n",
+                   failures, results.size(), (dir / "sweep.csv").string());
         return kExitRuntime;
     }
     return plots == kExitOk ? kExitOk : kExitRuntime;
