@@ -35,6 +35,31 @@ namespace sdem {
 
 namespace {
 
+// The pair's kinematics into lane L of a batch: the frictional, bond and neck batches hold the
+// same fields for them.
+template <class Batch>
+inline void put_pair_kinematics(Batch& b, int l, const Vec3& d, double dist2, double ri, double rj,
+                                const Vec3& dv, const Vec3& wi, const Vec3& wj, double inv_mi,
+                                double inv_mj) {
+    b.dx[l] = d.x;
+    b.dy[l] = d.y;
+    b.dz[l] = d.z;
+    b.dist2[l] = dist2;
+    b.ri[l] = ri;
+    b.rj[l] = rj;
+    b.dvx[l] = dv.x;
+    b.dvy[l] = dv.y;
+    b.dvz[l] = dv.z;
+    b.wix[l] = wi.x;
+    b.wiy[l] = wi.y;
+    b.wiz[l] = wi.z;
+    b.wjx[l] = wj.x;
+    b.wjy[l] = wj.y;
+    b.wjz[l] = wj.z;
+    b.inv_mi[l] = inv_mi;
+    b.inv_mj[l] = inv_mj;
+}
+
 // Whether every pair is frictional (kFrictional is 0): an OR of the state bytes, which the compiler
 // vectorises (std::any_of, with its early exit, goes byte by byte).
 bool all_frictional(std::span<const std::uint8_t> state) {
@@ -304,24 +329,7 @@ double Simulation::compute_forces(bool kick, double half_dt, bool keep_pair_forc
                     const int l = count;
                     batch_pair[l] = k;
                     batch_owner[l] = i;
-                    batch.dx[l] = d.x;
-                    batch.dy[l] = d.y;
-                    batch.dz[l] = d.z;
-                    batch.dist2[l] = dist2;
-                    batch.ri[l] = ri;
-                    batch.rj[l] = rj;
-                    const Vec3 dv = v[j] - vi;
-                    batch.dvx[l] = dv.x;
-                    batch.dvy[l] = dv.y;
-                    batch.dvz[l] = dv.z;
-                    batch.wix[l] = wi.x;
-                    batch.wiy[l] = wi.y;
-                    batch.wiz[l] = wi.z;
-                    batch.wjx[l] = w[j].x;
-                    batch.wjy[l] = w[j].y;
-                    batch.wjz[l] = w[j].z;
-                    batch.inv_mi[l] = inv_mi;
-                    batch.inv_mj[l] = inv_m[j];
+                    put_pair_kinematics(batch, l, d, dist2, ri, rj, v[j] - vi, wi, w[j], inv_mi, inv_m[j]);
                     if (!uniform_params) {
                         batch.e_star[l] = pp.e_star;
                         batch.g_star[l] = pp.g_star;
@@ -349,23 +357,7 @@ double Simulation::compute_forces(bool kick, double half_dt, bool keep_pair_forc
                 const Vec3 dv = v[j] - vi, wj = w[j];
                 if (state == kBond) {
                     const int l = bond_count;
-                    bonds.dx[l] = d.x;
-                    bonds.dy[l] = d.y;
-                    bonds.dz[l] = d.z;
-                    bonds.dist2[l] = dist2;
-                    bonds.ri[l] = ri;
-                    bonds.rj[l] = rj;
-                    bonds.dvx[l] = dv.x;
-                    bonds.dvy[l] = dv.y;
-                    bonds.dvz[l] = dv.z;
-                    bonds.wix[l] = wi.x;
-                    bonds.wiy[l] = wi.y;
-                    bonds.wiz[l] = wi.z;
-                    bonds.wjx[l] = wj.x;
-                    bonds.wjy[l] = wj.y;
-                    bonds.wjz[l] = wj.z;
-                    bonds.inv_mi[l] = inv_mi;
-                    bonds.inv_mj[l] = inv_m[j];
+                    put_pair_kinematics(bonds, l, d, dist2, ri, rj, dv, wi, wj, inv_mi, inv_m[j]);
                     bonds.e_star[l] = pp.e_star;
                     bonds.g_star[l] = pp.g_star;
                     bonds.damping_ratio[l] = pp.damping_ratio;
@@ -385,23 +377,7 @@ double Simulation::compute_forces(bool kick, double half_dt, bool keep_pair_forc
                     const SinteringConfig& sc = *sintering_[pair];
                     const NeckConstants& nc = neck_constants[pair];
                     const int l = neck_count;
-                    necks.dx[l] = d.x;
-                    necks.dy[l] = d.y;
-                    necks.dz[l] = d.z;
-                    necks.dist2[l] = dist2;
-                    necks.ri[l] = ri;
-                    necks.rj[l] = rj;
-                    necks.dvx[l] = dv.x;
-                    necks.dvy[l] = dv.y;
-                    necks.dvz[l] = dv.z;
-                    necks.wix[l] = wi.x;
-                    necks.wiy[l] = wi.y;
-                    necks.wiz[l] = wi.z;
-                    necks.wjx[l] = wj.x;
-                    necks.wjy[l] = wj.y;
-                    necks.wjz[l] = wj.z;
-                    necks.inv_mi[l] = inv_mi;
-                    necks.inv_mj[l] = inv_m[j];
+                    put_pair_kinematics(necks, l, d, dist2, ri, rj, dv, wi, wj, inv_mi, inv_m[j]);
                     necks.e_star[l] = pp.e_star;
                     necks.g_star[l] = pp.g_star;
                     necks.damping_ratio[l] = pp.damping_ratio;
