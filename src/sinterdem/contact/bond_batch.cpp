@@ -47,17 +47,7 @@ void evaluate_bond_batch(BondBatch& b, double dt) {
         b.hx[l] = hx;
         b.hy[l] = hy;
         b.hz[l] = hz;
-        // Force on i, and n x F_t for the torques.
-        b.fx[l] = ftx - fn * nx;
-        b.fy[l] = fty - fn * ny;
-        b.fz[l] = ftz - fn * nz;
-        const double qx = ny * ftz - nz * fty, qy = nz * ftx - nx * ftz, qz = nx * fty - ny * ftx;
-        b.tix[l] = g.di * qx;
-        b.tiy[l] = g.di * qy;
-        b.tiz[l] = g.di * qz;
-        b.tjx[l] = g.dj * qx;
-        b.tjy[l] = g.dj * qy;
-        b.tjz[l] = g.dj * qz;
+        store_lane_force(b, l, nx, ny, nz, fn, ftx, fty, ftz, g.di, g.dj);
         b.fe[l] = force;
     }
 }

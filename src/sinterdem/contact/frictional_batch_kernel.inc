@@ -56,17 +56,7 @@ void SDEM_BATCH_KERNEL(FrictionalBatch& b, double dt) {
         b.hx[l] = hx;
         b.hy[l] = hy;
         b.hz[l] = hz;
-        // Force on i, and n x F_t for the torques.
-        b.fx[l] = ftx - fn * nx;
-        b.fy[l] = fty - fn * ny;
-        b.fz[l] = ftz - fn * nz;
-        const double qx = ny * ftz - nz * fty, qy = nz * ftx - nx * ftz, qz = nx * fty - ny * ftx;
-        b.tix[l] = di * qx;
-        b.tiy[l] = di * qy;
-        b.tiz[l] = di * qz;
-        b.tjx[l] = dj * qx;
-        b.tjy[l] = dj * qy;
-        b.tjz[l] = dj * qz;
+        store_lane_force(b, l, nx, ny, nz, fn, ftx, fty, ftz, di, dj);
         b.fe[l] = elastic;
     }
 }

@@ -74,4 +74,22 @@ static inline PairKinematics pair_kinematics(double dx, double dy, double dz, do
     return k;
 }
 
+// Lane L of a batch gets the pair's force on i, −F_n n + F_t (F_n > 0 repulsive), and the torques
+// d_i n × F_t and d_j n × F_t its particles take (the frictional, bond and neck batches hold the
+// same output fields). Static, as above.
+template <class Batch>
+static inline void store_lane_force(Batch& b, int l, double nx, double ny, double nz, double fn, double ftx,
+                                    double fty, double ftz, double di, double dj) {
+    b.fx[l] = ftx - fn * nx;
+    b.fy[l] = fty - fn * ny;
+    b.fz[l] = ftz - fn * nz;
+    const double qx = ny * ftz - nz * fty, qy = nz * ftx - nx * ftz, qz = nx * fty - ny * ftx;
+    b.tix[l] = di * qx;
+    b.tiy[l] = di * qy;
+    b.tiz[l] = di * qz;
+    b.tjx[l] = dj * qx;
+    b.tjy[l] = dj * qy;
+    b.tjz[l] = dj * qz;
+}
+
 }  // namespace sdem

@@ -100,17 +100,7 @@ void evaluate_neck_batch(NeckBatch& b, double dt) {
         b.hx[l] = hx;
         b.hy[l] = hy;
         b.hz[l] = hz;
-        // Force on i, and n x F_t for the torques.
-        b.fx[l] = hx - fn * nx;
-        b.fy[l] = hy - fn * ny;
-        b.fz[l] = hz - fn * nz;
-        const double qx = ny * hz - nz * hy, qy = nz * hx - nx * hz, qz = nx * hy - ny * hx;
-        b.tix[l] = g.di * qx;
-        b.tiy[l] = g.di * qy;
-        b.tiz[l] = g.di * qz;
-        b.tjx[l] = g.dj * qx;
-        b.tjy[l] = g.dj * qy;
-        b.tjz[l] = g.dj * qz;
+        store_lane_force(b, l, nx, ny, nz, fn, hx, hy, hz, g.di, g.dj);
         b.fe[l] = maxwell;
         b.fs[l] = f_sint;
     }
