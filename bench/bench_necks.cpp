@@ -85,7 +85,7 @@ void run(benchmark::State& state, double temperature, bool cool_to_bonds) {
     sdem::Simulation sim(c);
     const double dt = *c.simulation.time_step;
     // "auto" mass scaling follows the contact stiffness, as a run does every 100 steps
-    // (driver/run.cpp): the bonds' shear springs 8 G* a are far stiffer than the fresh contacts,
+    // (driver/runner.cpp): the bonds' shear springs 8 G* a are far stiffer than the fresh contacts,
     // and at the Rayleigh factor alone the fixed step is unstable for them (the Gershgorin bound
     // leaves out damping and the rotation of the shear spring, docs/design.md): the packing would
     // fly apart within ~30 steps and the "bonds" would be measured as scattered frictional contacts.

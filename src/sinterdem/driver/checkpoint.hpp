@@ -36,7 +36,7 @@ std::uint64_t fnv1a64(std::string_view bytes, std::uint64_t h = 0xcbf29ce4842223
 // particle record. Equal fingerprints mean the same input.
 std::uint64_t case_fingerprint(const Case& c);
 
-// Where the run stands and what its outputs still need (driver/run.cpp).
+// Where the run stands and what its outputs still need (driver/runner.hpp).
 struct RunnerState {
     std::uint64_t stage = 0;      // index of the current stage
     bool stage_finished = false;  // its end-of-stage outputs (row, snapshot, summary) are written
