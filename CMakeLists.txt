@@ -29,7 +29,9 @@ set(sinterdem_march "")
 if(CMAKE_SYSTEM_PROCESSOR MATCHES "x86_64|AMD64")
   if(SINTERDEM_CPU STREQUAL "auto")
     try_run(sinterdem_cpu_ran sinterdem_cpu_built ${CMAKE_BINARY_DIR}/cpu_level
-      SOURCES ${PROJECT_SOURCE_DIR}/cmake/cpu_level.cpp RUN_OUTPUT_VARIABLE sinterdem_cpu_level)
+      SOURCES ${PROJECT_SOURCE_DIR}/cmake/cpu_level.cpp
+      CMAKE_FLAGS "-DINCLUDE_DIRECTORIES=${PROJECT_SOURCE_DIR}/src"
+      RUN_OUTPUT_VARIABLE sinterdem_cpu_level)
     if(sinterdem_cpu_built AND sinterdem_cpu_ran EQUAL 0 AND sinterdem_cpu_level GREATER 1)
       set(sinterdem_march "x86-64-v${sinterdem_cpu_level}")
     else()

@@ -5,23 +5,16 @@
 #include <cstdlib>
 #include <stdexcept>
 
+#include "sinterdem/simd/cpu_level.hpp"
+
 namespace sdem::simd {
 
 namespace {
 
 Isa detect() {
 #if SDEM_SIMD_X86
-    // The levels of cmake/cpu_level.cpp; __builtin_cpu_supports also asks whether the operating
-    // system saves the vector registers.
-    __builtin_cpu_init();
-    if (!(__builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma") && __builtin_cpu_supports("bmi") &&
-          __builtin_cpu_supports("bmi2")))
-        return Isa::base;
-    if (__builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512bw") &&
-        __builtin_cpu_supports("avx512cd") && __builtin_cpu_supports("avx512dq") &&
-        __builtin_cpu_supports("avx512vl"))
-        return Isa::avx512;
-    return Isa::avx2;
+    const int level = x86_64_level();
+    return level >= 4 ? Isa::avx512 : level >= 3 ? Isa::avx2 : Isa::base;
 #else
     return Isa::base;
 #endif
