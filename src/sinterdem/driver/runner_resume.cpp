@@ -1,7 +1,6 @@
 #include "sinterdem/driver/runner.hpp"
 
 #include <filesystem>
-#include <utility>
 
 #include "sinterdem/core/error.hpp"
 #include "sinterdem/driver/snapshot.hpp"

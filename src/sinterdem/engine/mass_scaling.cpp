@@ -2,28 +2,10 @@
 #include "sinterdem/engine/simulation.hpp"
 
 #include <algorithm>
-#include <atomic>
-#include <bit>
-#include <thread>
-
-#include <omp.h>
-
 #include <cmath>
 #include <limits>
-#include <numeric>
-#include "sinterdem/core/parallel.hpp"
 
-#include <fmt/format.h>
-
-#include "sinterdem/contact/frictional_batch.hpp"
-#include "sinterdem/contact/hertz_mindlin.hpp"
-#include "sinterdem/contact/restitution.hpp"
-#include "sinterdem/contact/sintering.hpp"
 #include "sinterdem/core/constants.hpp"
-#include "sinterdem/core/deterministic_sum.hpp"
-#include "sinterdem/core/error.hpp"
-#include "sinterdem/engine/frictional_sweep.hpp"
-#include "sinterdem/engine/local_damping.hpp"
 
 namespace sdem {
 
