@@ -228,6 +228,9 @@ TEST_F(Calibrate, BadSpecsExitTwoNamingTheCulpritBeforeAnyRun) {
         {kDensity + "[[target]]\nsummary = \"snapshots..x\"\nvalue = 1.0\n", "empty member name"},
         {kDensity + target + "[run]\nstop_after = \"hold\"\n", "no stage 'hold'"},
         {kDensity + target + "[optimizer]\nmethod = \"fast\"\n", "optimizer.method"},
+        // toml++ must not see a non-ASCII character outside strings (io/toml_guard.hpp).
+        {"[[parameter]]\nkey = \"material.b.density\"\nmin = 1.0\nmax = 2.0\u00e9\n" + target,
+         "the character U+00E9 is only allowed inside strings and comments"},
     };
     for (const Case& c : cases) {
         fs::remove_all(out());

@@ -505,15 +505,7 @@ Case parse_case(std::string_view toml_text, const std::string& path, const std::
 
 Case parse_case(std::string_view toml_text, const std::string& path, const std::string& directory,
                 const std::vector<std::string>& overrides, std::string_view option) {
-    if (auto [line, problem] = unsafe_code_point(toml_text); line > 0)
-        throw InputError(input_error_message(path, line, "", "TOML syntax error: " + problem));
-    toml::table root;
-    try {
-        root = toml::parse(toml_text, std::string_view(path));
-    } catch (const toml::parse_error& e) {
-        throw InputError(input_error_message(path, static_cast<int>(e.source().begin.line), "",
-                                             fmt::format("TOML syntax error: {}", e.description())));
-    }
+    toml::table root = parse_toml(toml_text, path);
     std::vector<Override> applied;
     for (const std::string& o : overrides) applied.push_back(apply_override(root, o, option));
     Case c;

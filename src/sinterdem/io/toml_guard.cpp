@@ -6,6 +6,8 @@
 
 #include <fmt/format.h>
 
+#include "sinterdem/core/error.hpp"
+
 namespace sdem {
 
 // The first code point that toml++ 3.3.0 (Debian 12) cannot be given safely: its whitespace
@@ -170,6 +172,17 @@ std::pair<int, std::string> unsafe_code_point(std::string_view text) {
         }
     }
     return {0, {}};
+}
+
+toml::table parse_toml(std::string_view text, const std::string& path) {
+    if (auto [line, problem] = unsafe_code_point(text); line > 0)
+        throw InputError(input_error_message(path, line, "", "TOML syntax error: " + problem));
+    try {
+        return toml::parse(text, std::string_view(path));
+    } catch (const toml::parse_error& e) {
+        throw InputError(input_error_message(path, static_cast<int>(e.source().begin.line), "",
+                                             fmt::format("TOML syntax error: {}", e.description())));
+    }
 }
 
 }  // namespace sdem

@@ -12,6 +12,7 @@
 #include <toml++/toml.h>
 
 #include "sinterdem/core/error.hpp"
+#include "sinterdem/io/toml_guard.hpp"
 
 namespace sdem::calibration {
 
@@ -153,13 +154,7 @@ Spec read_spec(const std::string& path) {
     std::ifstream in(path, std::ios::binary);
     if (!in) throw InputError(input_error_message(path, 0, "", "the calibration spec cannot be read"));
     const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-    toml::table root;
-    try {
-        root = toml::parse(text, std::string_view(path));
-    } catch (const toml::parse_error& e) {
-        throw InputError(input_error_message(path, static_cast<int>(e.source().begin.line), "",
-                                             fmt::format("TOML syntax error: {}", e.description())));
-    }
+    const toml::table root = parse_toml(text, path);
     only_keys(s, root, "", {"parameter", "target", "run", "optimizer"});
     const fs::path dir = fs::path(path).parent_path();
 
