@@ -598,8 +598,8 @@ TEST(Determinism, OneAndTwoThreadsGiveBitIdenticalResults) {
 }
 
 // A fully periodic, overlapping, moving lattice of m^3 spheres, large enough for the parallel force
-// pass (kParallelMin particles) and with several z-layers of cells, so that the layer sweep, its
-// even/odd order and the late pairs across the periodic z boundary are all exercised.
+// pass (kParallelMin particles, several blocks of pairs) and with pairs across every periodic
+// boundary.
 sdem::Case periodic_lattice_case(int m) {
     std::mt19937_64 rng(61);
     sdem::Case c = die_case(0.4, 0.3, 0.0, 0.5);
@@ -649,32 +649,27 @@ void expect_particle_forces_are_pair_sums(const sdem::Simulation& sim) {
     EXPECT_LE(worst, 1e-14);
 }
 
-TEST(ForcePass, ParticleForcesAreTheirPairSumsAcrossThePeriodicZBoundary) {
+TEST(ForcePass, ParticleForcesAreTheirPairSumsAcrossPeriodicBoundaries) {
     for (const int m : {14, 15}) {
         sdem::Simulation sim(periodic_lattice_case(m));
         shake(sim, 10);
         const auto& pl = sim.pairs();
-        const std::size_t layers = pl.layer_begin.size() - 1;
-        // Late pairs: owner in the first layer, partner in the last one (periodic image along z).
-        std::size_t late_touching = 0;
-        for (std::uint32_t k : pl.late) {
-            EXPECT_LT(pl.owner[k], pl.layer_begin[1]);
-            EXPECT_GE(pl.partner[k], pl.layer_begin[layers - 1]);
-            late_touching += sim.pair_contacts().touching[k];
-        }
-        std::printf("    %d^3 particles, %zu layers, %zu late pairs (%zu touching), %d touching pairs\n", m,
-                    layers, pl.late.size(), late_touching, touching_pairs(sim));
-        ASSERT_GE(layers, 3u);
-        ASSERT_GT(late_touching, 20u);
+        // Pairs whose partner is a periodic image (across a boundary; image 0 is no shift).
+        std::size_t across = 0;
+        for (std::size_t k = 0; k < pl.size(); ++k)
+            across += pl.image[k] != 0 && sim.pair_contacts().touching[k];
+        std::printf("    %d^3 particles, %zu touching pairs across a periodic boundary, %d touching pairs\n",
+                    m, across, touching_pairs(sim));
+        ASSERT_GT(across, 20u);
         expect_particle_forces_are_pair_sums(sim);
         expect_forces_balance(sim);
     }
 }
 
-// Two spheres touching across the periodic z boundary, then flying apart: the pair is a late one
-// (owner in the first layer, partner in the last), and once it lets go neither sphere may keep
-// any of its last force until the next rebuild, so momentum stays what it was.
-TEST(ForcePass, ALatePairThatLetsGoLeavesNoForceBehind) {
+// Two spheres touching across the periodic z boundary, then flying apart: once the pair lets go
+// neither sphere may keep any of its last force until the next rebuild, so momentum stays what it
+// was.
+TEST(ForcePass, APeriodicPairThatLetsGoLeavesNoForceBehind) {
     // Elastic (e = 1): with damping the force is clipped to exactly zero before the spheres part.
     sdem::Case c = die_case(0.4, 0.3, 0.0, 1.0);
     const double len = 12 * kRadius;
@@ -691,7 +686,8 @@ TEST(ForcePass, ALatePairThatLetsGoLeavesNoForceBehind) {
     sdem::Simulation sim(c);
     const double dt = 0.02 * sim.critical_time_step();
     sim.advance(dt);
-    ASSERT_EQ(sim.pairs().late.size(), 1u);
+    ASSERT_EQ(sim.pairs().size(), 1u);
+    ASSERT_NE(sim.pairs().image[0], 0u);
     ASSERT_EQ(touching_pairs(sim), 1);
     const auto momentum = [&] {
         const auto& p = sim.particles();
@@ -707,7 +703,7 @@ TEST(ForcePass, ALatePairThatLetsGoLeavesNoForceBehind) {
     ASSERT_EQ(touching_pairs(sim), 0) << "still touching after " << steps << " steps";
     for (int k = 0; k < 10; ++k) sim.advance(dt);
     ASSERT_EQ(sim.neighbor_builds(), builds);
-    ASSERT_EQ(sim.pairs().late.size(), 1u);
+    ASSERT_EQ(sim.pairs().size(), 1u);
     const auto& p = sim.particles();
     EXPECT_EQ(sdem::norm(p.f[0]), 0.0);
     EXPECT_EQ(sdem::norm(p.f[1]), 0.0);

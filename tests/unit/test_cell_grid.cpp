@@ -188,36 +188,34 @@ void check_scenario(const Scenario& sc, std::uint64_t seed) {
     }
     for (std::size_t k = 0; k < pl.size(); ++k) EXPECT_EQ(seen[k], 1) << "pair " << k;
 
-    // Layers (the force pass relies on them): z-layers of cells as particle ranges; a pair's partner
-    // lies in its owner's layer or the next, unless the pair is late (across a periodic z boundary),
-    // and the late pairs are listed by partner in increasing pair order.
-    const std::size_t layers = pl.layer_begin.size() - 1;
-    ASSERT_EQ(layers, static_cast<std::size_t>(grid.dims[2]));
-    EXPECT_EQ(pl.layer_begin.front(), 0u);
-    EXPECT_EQ(pl.layer_begin.back(), sc.n);
-    std::set<std::uint32_t> late_expected;
-    for (std::size_t z = 0; z < layers; ++z)
-        for (std::uint32_t i = pl.layer_begin[z]; i < pl.layer_begin[z + 1]; ++i) {
-            EXPECT_EQ(grid.coords(x[i])[2], static_cast<int>(z)) << "particle " << i;
-            for (std::uint32_t k = pl.begin[i]; k < pl.begin[i + 1]; ++k)
-                if (pl.partner[k] >= pl.layer_begin[std::min(z + 2, layers)]) {
-                    late_expected.insert(k);
-                    EXPECT_TRUE(s.box.periodic[2] && z == 0) << "pair " << k << " beyond the next layer";
-                }
-        }
-    ASSERT_EQ(pl.late_begin.size(), sc.n + 1);
-    EXPECT_EQ(pl.late_begin.back(), pl.late.size());
-    EXPECT_EQ(std::set<std::uint32_t>(pl.late.begin(), pl.late.end()), late_expected);
+    // Contribution lists (the force pass adds a particle's contacts in their order): each pair once
+    // at its owner (side 0) and once at its partner (side 1), every list in increasing order of the
+    // other particle's id (here its index), then image.
+    const std::vector<std::int64_t> ids = [&] {
+        std::vector<std::int64_t> id(sc.n);
+        for (std::size_t i = 0; i < sc.n; ++i) id[i] = static_cast<std::int64_t>(i);
+        return id;
+    }();
+    sdem::list_contributions(pl, ids);
+    ASSERT_EQ(pl.contribution_begin.size(), sc.n + 1);
+    EXPECT_EQ(pl.contribution_begin.back(), 2 * pl.size());
+    std::vector<int> entries(2 * pl.size(), 0);
     for (std::uint32_t p = 0; p < sc.n; ++p)
-        for (std::uint32_t e = pl.late_begin[p]; e < pl.late_begin[p + 1]; ++e) {
-            EXPECT_EQ(pl.partner[pl.late[e]], p);
-            if (e > pl.late_begin[p]) {
-                EXPECT_LT(pl.late[e - 1], pl.late[e]);
+        for (std::uint32_t e = pl.contribution_begin[p]; e < pl.contribution_begin[p + 1]; ++e) {
+            const std::uint32_t c = pl.contribution[e], k = c >> 1;
+            ASSERT_LT(k, pl.size());
+            EXPECT_EQ((c & 1u) ? pl.partner[k] : pl.owner[k], p);
+            ++entries[c];
+            if (e > pl.contribution_begin[p]) {
+                const std::uint32_t b = pl.contribution[e - 1];
+                const auto other = [&](std::uint32_t q) {
+                    return (q & 1u) ? pl.owner[q >> 1] : pl.partner[q >> 1];
+                };
+                EXPECT_TRUE(other(b) < other(c) || (other(b) == other(c) && pl.image[b >> 1] <= pl.image[k]))
+                    << "particle " << p;
             }
         }
-    if (s.box.periodic[2] && layers >= 3) {
-        EXPECT_FALSE(late_expected.empty()) << "no pair across z";
-    }
+    for (std::size_t c = 0; c < entries.size(); ++c) EXPECT_EQ(entries[c], 1) << "entry " << c;
 }
 
 const double kR0 = 1e-4;  // 100 um mean-ish radius; max radius 1.5 r0, cut-off 3 r0 + skin

@@ -154,8 +154,8 @@ INSTANTIATE_TEST_SUITE_P(Isa, FrictionalBatchBuild, ::testing::ValuesIn(sdem::si
 // The vector sweep (engine/frictional_sweep.hpp) over a run of pairs whose count is not a multiple
 // of the batch, against the scalar path applied pair by pair in pair order: a contact test on
 // (x_j + shift) - x_i, the history of pairs that did not touch at the last step taken as zero
-// (their slots hold a stale value), one set of pair parameters per pair of materials, the late
-// pairs' j torques kept apart; slots of pairs that do not touch stay as they were.
+// (their slots hold a stale value), one set of pair parameters per pair of materials, each touching
+// pair's force and torques in its slots; slots of pairs that do not touch stay as they were.
 TEST(FrictionalSweep, EqualsTheScalarPathPairByPair) {
     if (sdem::simd::cpu_isa() < sdem::simd::Isa::avx512) GTEST_SKIP() << "the vector sweep needs AVX-512";
     const sdem::simd::ScopedIsa isa(sdem::simd::Isa::avx512);
@@ -165,7 +165,6 @@ TEST(FrictionalSweep, EqualsTheScalarPathPairByPair) {
     std::uniform_real_distribution<double> unit(0.0, 1.0), sym(-1.0, 1.0);
     auto vec = [&](double s) { return Vec3{s * sym(rng), s * sym(rng), s * sym(rng)}; };
     const std::size_t m = 2 * sdem::FrictionalBatch::kSize * 3 + 13, owners = m / 3 + 1, n = owners + m;
-    const std::uint32_t late_from = static_cast<std::uint32_t>(owners + m - m / 5);
     const sdem::PairParameters params[4] = {{1.0e11, 4.0e10, 0.3, 0.2},
                                             {1.5e11, 5.0e10, 0.5, 0.1},
                                             {1.5e11, 5.0e10, 0.5, 0.1},
@@ -184,7 +183,8 @@ TEST(FrictionalSweep, EqualsTheScalarPathPairByPair) {
     }
     std::vector<std::uint32_t> owner(m), partner(m);
     std::vector<std::uint8_t> image(m), touching(m);
-    std::vector<Vec3> tangential(m), force(m), torque_late(m);
+    std::vector<Vec3> tangential(m), force(m);
+    std::vector<sdem::PairTorques> torques(m);
     std::vector<double> elastic(m);
     for (std::size_t k = 0; k < m; ++k) {
         const auto i = static_cast<std::uint32_t>(k / 3), j = static_cast<std::uint32_t>(owners + k);
@@ -200,18 +200,16 @@ TEST(FrictionalSweep, EqualsTheScalarPathPairByPair) {
         touching[k] = static_cast<std::uint8_t>(rng() % 3 != 0);
         tangential[k] = vec(1e-9);  // a stale value where touching[k] is 0
         force[k] = vec(1.0);
+        torques[k] = {{vec(1e-6), vec(1e-6)}};
         elastic[k] = unit(rng);
     }
-    std::vector<sdem::ForceRow> sums(n);
-    for (auto& r : sums)
-        for (int c : {0, 1, 2, 4, 5, 6}) r.v[c] = sym(rng);
 
     // Expected: the scalar path, pair by pair.
     std::vector<std::uint8_t> touching_ref = touching;
-    std::vector<Vec3> tangential_ref = tangential, force_ref = force, torque_late_ref = torque_late;
+    std::vector<Vec3> tangential_ref = tangential, force_ref = force;
+    std::vector<sdem::PairTorques> torques_ref = torques;
     std::vector<double> elastic_ref = elastic;
-    std::vector<sdem::ForceRow> sums_ref = sums;
-    int touches = 0, fresh = 0, late = 0;
+    int touches = 0, fresh = 0;
     for (std::size_t k = 0; k < m; ++k) {
         const std::uint32_t i = owner[k], j = partner[k];
         const Vec3 d = x[j] + shift[image[k]] - x[i];
@@ -228,29 +226,22 @@ TEST(FrictionalSweep, EqualsTheScalarPathPairByPair) {
         tangential_ref[k] = r.h;
         force_ref[k] = r.f;
         elastic_ref[k] = r.fe;
-        sums_ref[i].add(r.f, r.ti);
-        if (j >= late_from) {
-            torque_late_ref[k] = r.tj;
-            ++late;
-        } else {
-            sums_ref[j].add_reaction(r.f, r.tj);
-        }
+        torques_ref[k] = {{r.ti, r.tj}};
     }
     ASSERT_GT(touches, static_cast<int>(m / 2));
     ASSERT_LT(touches, static_cast<int>(m));
     ASSERT_GT(fresh, 10);
-    ASSERT_GT(late, 10);
 
     std::vector<sdem::KinematicRow> kin(n);
     for (std::size_t i = 0; i < n; ++i)
         kin[i] = sdem::kinematic_row(x[i], radius[i], v[i], inv_mass[i], w[i]);
-    // With store_forces, every slot as the scalar path leaves it; without, the force and normal
-    // elastic force slots as they were, but for the late pairs' forces (pass 2 adds them).
+    // With store_forces, every slot as the scalar path leaves it; without, the normal elastic force
+    // slots as they were.
     for (const bool store_forces : {true, false}) {
         std::vector<std::uint8_t> touching_out = touching;
-        std::vector<Vec3> tangential_out = tangential, force_out = force, torque_late_out = torque_late;
+        std::vector<Vec3> tangential_out = tangential, force_out = force;
+        std::vector<sdem::PairTorques> torques_out = torques;
         std::vector<double> elastic_out = elastic;
-        std::vector<sdem::ForceRow> sums_out = sums;
         const sdem::FrictionalSweep sweep{kin.data(),
                                           material.data(),
                                           params,
@@ -265,22 +256,18 @@ TEST(FrictionalSweep, EqualsTheScalarPathPairByPair) {
                                           force_out.data(),
                                           elastic_out.data(),
                                           store_forces,
-                                          sums_out.data(),
-                                          torque_late_out.data()};
+                                          torques_out.data()};
         sdem::FrictionalBatch batch;
-        sdem::sweep_frictional_pairs(sweep, batch, 0, static_cast<std::uint32_t>(m), late_from, dt);
+        sdem::sweep_frictional_pairs(sweep, batch, 0, static_cast<std::uint32_t>(m), dt);
         for (std::size_t k = 0; k < m; ++k) {
-            const bool late_force = touching_ref[k] && partner[k] >= late_from;
-            const Vec3& f_expected = store_forces || late_force ? force_ref[k] : force[k];
             ASSERT_EQ(touching_out[k], touching_ref[k]) << "pair " << k;
             ASSERT_TRUE(same(tangential_out[k], tangential_ref[k])) << "pair " << k;
-            ASSERT_TRUE(same(force_out[k], f_expected)) << "pair " << k << ", store_forces " << store_forces;
+            ASSERT_TRUE(same(force_out[k], force_ref[k]))
+                << "pair " << k << ", store_forces " << store_forces;
             ASSERT_TRUE(same(elastic_out[k], store_forces ? elastic_ref[k] : elastic[k])) << "pair " << k;
-            ASSERT_TRUE(same(torque_late_out[k], torque_late_ref[k])) << "pair " << k;
+            ASSERT_TRUE(same(torques_out[k].on[0], torques_ref[k].on[0])) << "pair " << k;
+            ASSERT_TRUE(same(torques_out[k].on[1], torques_ref[k].on[1])) << "pair " << k;
         }
-        for (std::size_t i = 0; i < n; ++i)
-            for (int c = 0; c < 8; ++c)
-                ASSERT_TRUE(same(sums_out[i].v[c], sums_ref[i].v[c])) << "particle " << i << ", " << c;
     }
 }
 

@@ -336,7 +336,8 @@ struct CheckpointAccess {
             rd.corrupt(fmt::format("its neighbour list rebuilds to {} pairs instead of {}", s.pairs_.size(),
                                    list_size));
         s.pc_.resize(s.pairs_.size());
-        s.torque_late_.assign(s.pairs_.size(), Vec3{});
+        s.pair_torques_.assign(s.pairs_.size(), PairTorques{});
+        list_contributions(s.pairs_, p.id);
         PairContacts& pc = s.pc_;
         const PairList& pl = s.pairs_;
         const auto count = rd.get<std::uint64_t>();

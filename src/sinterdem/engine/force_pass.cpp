@@ -35,6 +35,10 @@ namespace sdem {
 
 namespace {
 
+// Pairs per block of the force pass's first pass: enough that taking a block costs little beside
+// evaluating it, few enough that the blocks even out the threads' work.
+constexpr std::uint64_t kPairBlock = 1024;
+
 // The pair's kinematics into lane L of a batch: the frictional, bond and neck batches hold the
 // same fields for them.
 template <class Batch>
@@ -95,26 +99,16 @@ double Simulation::compute_forces(bool kick, double half_dt, bool keep_pair_forc
             neck_constants_[k] = make_neck_constants(*sintering_[k], d_eff_[k], activation_[k]);
     const NeckConstants* neck_constants = neck_constants_.data();
 
-    // Pass 1: pair contacts, layer by layer (the z-layers of the cell grid, PairList::layer_begin).
-    // A pair listed at i in layer s has j in layer s or s + 1 (the late pairs across a periodic z
-    // boundary excepted), so one thread sweeps a whole layer in pair order and adds each contact's
-    // force to i and to j at once. Even layers go first; an odd layer starts once both even layers
-    // around it are done. No two threads then write the same particle, and every particle's sum
-    // has one order (its even layer's sweep, then the odd one's, then its late pairs in pass 2),
-    // whatever the number of threads. Frictional contacts are gathered into batches for the
-    // vectorised law; necks and bonds are evaluated one by one in the same sweep.
-    const std::uint32_t* layer = pairs_.layer_begin.data();
-    const std::size_t layers = pairs_.layer_begin.empty() ? 0 : pairs_.layer_begin.size() - 1;
-    ForceRow* sums = force_rows_.data();
-    Vec3* torque_late = torque_late_.data();
-    std::vector<std::atomic<std::uint32_t>> layer_done(layers);
-    // Which layers a thread has taken, for pass 1 and for pass 2 (see the sweep order below).
-    std::vector<std::atomic<std::uint8_t>> layer_taken(layers), layer_taken_pass2(layers);
-    const auto take = [](std::atomic<std::uint8_t>& flag) {
-        return flag.load(std::memory_order_relaxed) == 0 && flag.exchange(1, std::memory_order_acq_rel) == 0;
-    };
-    // The pair arrays the pass touches every step, as plain pointers: a byte store through
-    // pc_.touching could otherwise alias every vector's own pointers and force their reload.
+    // Pass 1: every pair contact's force and torques into its own slots (pc_.force, pair_torques_),
+    // in blocks of pairs that the threads take as they come: no pair writes another's slots, so
+    // which thread evaluates a block changes nothing. Frictional contacts are gathered into
+    // batches for the vectorised law, necks and bonds into theirs; blocks whose pairs are all
+    // frictional take the vector sweep where it runs. Pass 2 then adds each particle's contacts
+    // in the order of PairList::contribution (by the other particle's id), so every sum has one
+    // order whatever the number of threads.
+    const std::uint64_t pair_total = begin[n];
+    const std::size_t blocks = (pair_total + kPairBlock - 1) / kPairBlock;
+    PairTorques* const torques = pair_torques_.data();
     std::uint8_t* const pc_touching = pc_.touching.data();
     std::uint8_t* const pc_state = pc_.state.data();
     Vec3* const pc_tangential = pc_.tangential.data();
@@ -122,7 +116,7 @@ double Simulation::compute_forces(bool kick, double half_dt, bool keep_pair_forc
     double* const pc_elastic = pc_.normal_elastic.data();
     const std::uint8_t* const active = sintering_active_.data();
     const bool uniform_params = uniform_pair_params_;
-    // Layers whose pairs are all frictional can take the vector sweep (frictional_sweep.hpp), when
+    // Blocks whose pairs are all frictional can take the vector sweep (frictional_sweep.hpp), when
     // no pair of materials sinters at this temperature.
     const bool vector_sweep =
         frictional_sweep_available() && std::none_of(sintering_active_.begin(), sintering_active_.end(),
@@ -137,30 +131,20 @@ double Simulation::compute_forces(bool kick, double half_dt, bool keep_pair_forc
     if (contact_velocities_in_rows_ && (refresh_kin || nw > 0 || !vector_sweep || !all_frictional(pc_.state)))
         sync_contact_velocities();
     FrictionalSweep frictional{
-        kin,         mat,           params,   nm,         uniform_params,   owner, partner,    image, shift,
-        pc_touching, pc_tangential, pc_force, pc_elastic, keep_pair_forces, sums,  torque_late};
+        kin,         mat,           params,   nm,         uniform_params,   owner,  partner, image, shift,
+        pc_touching, pc_tangential, pc_force, pc_elastic, keep_pair_forces, torques};
+    const std::uint32_t* cb = pairs_.contribution_begin.data();
+    const std::uint32_t* contribution = pairs_.contribution.data();
     double z = 0.0;
     // Each thread has its own copies of the pointers (firstprivate): shared ones would be read
     // through the outlined region's argument block after every store.
-#pragma omp parallel if (n >= kParallelMin)                                                                 \
-    firstprivate(x, v, w, rad, inv_m, mat, begin, partner, owner, image, shift, params, nm, neck_constants, \
-                 layer, layers, sums, torque_late, pc_touching, pc_state, pc_tangential, pc_force,          \
-                 pc_elastic, active, uniform_params, dt, vector_sweep, frictional, kin, refresh_kin)
+#pragma omp parallel if (n >= kParallelMin)                                                          \
+    firstprivate(x, v, w, rad, inv_m, mat, partner, owner, image, shift, params, nm, neck_constants, \
+                 torques, pc_touching, pc_state, pc_tangential, pc_force, pc_elastic, active,        \
+                 uniform_params, dt, vector_sweep, frictional, kin, refresh_kin, cb, contribution)
     {
-        // Adds a contact's force F on i (and -F on j) and its torques; a late pair keeps j's torque
-        // for pass 2 (its force is the pair's).
-        auto apply = [&](std::uint32_t k, std::uint32_t i, std::uint32_t j, bool late, const Vec3& fk,
-                         const Vec3& ti, const Vec3& tj) {
-            sums[i].add(fk, ti);
-            if (late) {
-                torque_late[k] = tj;
-                return;
-            }
-            sums[j].add_reaction(fk, tj);
-        };
         FrictionalBatch batch;
-        std::uint32_t batch_pair[FrictionalBatch::kSize], batch_owner[FrictionalBatch::kSize];
-        std::uint32_t late_from = 0;  // partners from here on are late in the current layer
+        std::uint32_t batch_pair[FrictionalBatch::kSize];
         // When every pair of materials has the same parameters (one material, say) the batch's
         // parameter lanes are filled once here and never copied per contact.
         if (uniform_params) {
@@ -170,142 +154,72 @@ double Simulation::compute_forces(bool kick, double half_dt, bool keep_pair_forc
             std::fill_n(batch.damping_ratio, FrictionalBatch::kSize, params[0].damping_ratio);
         }
         int count = 0;  // the batch's fill, kept in a register while it is gathered
-        // Bonds are gathered into their own batch. The contacts are added to the particles in the
-        // order of the pair-by-pair evaluation all the same: once a bond waits, the necks after it
-        // wait too (their forces kept), and every wait ends, in pair order, before the frictional
-        // batch is added and at the end of the layer.
         BondBatch bonds;
         NeckBatch necks;
-        enum class Waits : std::uint8_t { Done, Bond, Neck };
-        struct Waiting {
-            std::uint32_t k, i;
-            Waits kind;  // Done: evaluated, its force and torques here; else its lane in a batch
-            int lane;
-            Vec3 fk, ti, tj;
-        };
-        constexpr int kMaxWaiting = 2 * BondBatch::kSize;
-        static_assert(NeckBatch::kSize == BondBatch::kSize);
-        Waiting waiting[kMaxWaiting];
-        int waiting_count = 0, bond_count = 0, neck_count = 0;
-        auto apply_waiting = [&] {
-            bonds.count = bond_count;
-            if (bond_count > 0) evaluate_bond_batch(bonds, dt);
+        std::uint32_t bond_pair[BondBatch::kSize], neck_pair[NeckBatch::kSize];
+        int bond_count = 0, neck_count = 0;
+        auto flush_necks = [&] {
             necks.count = neck_count;
-            if (neck_count > 0) evaluate_neck_batch(necks, dt);
-            for (int e = 0; e < waiting_count; ++e) {
-                const Waiting& c = waiting[e];
-                const std::uint32_t k = c.k, j = partner[k];
-                if (c.kind == Waits::Done) {
-                    apply(k, c.i, j, j >= late_from, c.fk, c.ti, c.tj);
-                    continue;
-                }
-                const int l = c.lane;
-                if (c.kind == Waits::Neck) {
-                    const Vec3 fk{necks.fx[l], necks.fy[l], necks.fz[l]};
-                    pc_.viscous_overlap[k] = necks.viscous_overlap[l];
-                    pc_.neck_radius[k] = necks.neck_radius[l];
-                    pc_.equilibrium[k] = necks.equilibrium[l] != 0.0;
-                    pc_force[k] = fk;
-                    pc_tangential[k] = {necks.hx[l], necks.hy[l], necks.hz[l]};
-                    pc_elastic[k] = necks.fe[l];
-                    pc_.normal_sintering[k] = necks.fs[l];
-                    pc_state[k] = kNeck;
-                    pc_touching[k] = 1;
-                    apply(k, c.i, j, j >= late_from, fk, {necks.tix[l], necks.tiy[l], necks.tiz[l]},
-                          {necks.tjx[l], necks.tjy[l], necks.tjz[l]});
-                    continue;
-                }
-                const Vec3 fk{bonds.fx[l], bonds.fy[l], bonds.fz[l]};
-                pc_force[k] = fk;
+            evaluate_neck_batch(necks, dt);
+            for (int l = 0; l < neck_count; ++l) {
+                const std::uint32_t k = neck_pair[l];
+                pc_.viscous_overlap[k] = necks.viscous_overlap[l];
+                pc_.neck_radius[k] = necks.neck_radius[l];
+                pc_.equilibrium[k] = necks.equilibrium[l] != 0.0;
+                pc_force[k] = {necks.fx[l], necks.fy[l], necks.fz[l]};
+                pc_tangential[k] = {necks.hx[l], necks.hy[l], necks.hz[l]};
+                pc_elastic[k] = necks.fe[l];
+                pc_.normal_sintering[k] = necks.fs[l];
+                pc_state[k] = kNeck;
+                pc_touching[k] = 1;
+                torques[k] = {
+                    {{necks.tix[l], necks.tiy[l], necks.tiz[l]}, {necks.tjx[l], necks.tjy[l], necks.tjz[l]}}};
+            }
+            neck_count = 0;
+        };
+        auto flush_bonds = [&] {
+            bonds.count = bond_count;
+            evaluate_bond_batch(bonds, dt);
+            for (int l = 0; l < bond_count; ++l) {
+                const std::uint32_t k = bond_pair[l];
+                pc_force[k] = {bonds.fx[l], bonds.fy[l], bonds.fz[l]};
                 pc_tangential[k] = {bonds.hx[l], bonds.hy[l], bonds.hz[l]};
                 pc_elastic[k] = bonds.fe[l];
                 pc_.normal_sintering[k] = 0.0;
                 pc_state[k] = kBond;
                 pc_touching[k] = 1;
-                apply(k, c.i, j, j >= late_from, fk, {bonds.tix[l], bonds.tiy[l], bonds.tiz[l]},
-                      {bonds.tjx[l], bonds.tjy[l], bonds.tjz[l]});
+                torques[k] = {
+                    {{bonds.tix[l], bonds.tiy[l], bonds.tiz[l]}, {bonds.tjx[l], bonds.tjy[l], bonds.tjz[l]}}};
             }
-            waiting_count = bond_count = neck_count = 0;
+            bond_count = 0;
         };
         auto flush = [&] {
-            if (waiting_count > 0) apply_waiting();
             batch.count = count;
             evaluate_frictional_batch(batch, dt);
             for (int l = 0; l < count; ++l) {
-                const std::uint32_t k = batch_pair[l], j = partner[k];
-                const Vec3 fk{batch.fx[l], batch.fy[l], batch.fz[l]};
-                pc_force[k] = fk;
+                const std::uint32_t k = batch_pair[l];
+                pc_force[k] = {batch.fx[l], batch.fy[l], batch.fz[l]};
                 pc_tangential[k] = {batch.hx[l], batch.hy[l], batch.hz[l]};
                 pc_elastic[k] = batch.fe[l];  // (normal_sintering: 0 in this regime, never set)
-                apply(k, batch_owner[l], j, j >= late_from, fk, {batch.tix[l], batch.tiy[l], batch.tiz[l]},
-                      {batch.tjx[l], batch.tjy[l], batch.tjz[l]});
+                torques[k] = {
+                    {{batch.tix[l], batch.tiy[l], batch.tiz[l]}, {batch.tjx[l], batch.tjy[l], batch.tjz[l]}}};
             }
             count = 0;
         };
-        // Each thread sweeps a contiguous block of layers holding about its share of the pairs
-        // (pass 2 then takes the same block's particles, which it finds in its cache): its even
-        // layers, then its odd ones, those next to another thread's block last, as they may wait
-        // for it.
-        const auto threads = static_cast<std::size_t>(omp_get_num_threads());
-        const auto me = static_cast<std::size_t>(omp_get_thread_num());
         if (refresh_kin) {  // every thread's sweep may read any particle's row
 #pragma omp for schedule(static)
             for (std::size_t i = 0; i < n; ++i) kin[i] = kinematic_row(x[i], rad[i], v[i], inv_m[i], w[i]);
         }
-        // The blocks hold equal numbers of pairs, not of particles: the first layer also owns the
-        // pairs across the periodic z boundary, the last none beyond itself, which left the
-        // first block about a tenth more work.
-        const std::uint64_t pair_total = begin[n];
-        const auto block_edge = [&](std::size_t part) {  // the first layer of the part-th block
-            if (part >= threads) return layers;
-            const auto target = static_cast<std::uint32_t>(pair_total * part / threads);
-            std::size_t q = 0;
-            while (q < layers && begin[layer[q]] < target) ++q;
-            return q;
-        };
-        // After its own layers of a parity, a thread takes those of that parity left in the other
-        // blocks, each block from its far end (its own thread works from the near end): a thread
-        // that runs slower (its processor shared with other work) leaves layers to the others.
-        // Which thread sweeps a layer changes no sum: every layer is swept in pair order, and an
-        // odd layer only after the even layers on either side.
-        std::vector<std::size_t> sweep;
-        for (const std::size_t parity : {0, 1})
-            for (std::size_t d = 0; d < threads; ++d) {
-                const std::size_t part = (me + d) % threads;
-                const std::size_t c0 = block_edge(part), c1 = std::max(c0, block_edge(part + 1));
-                if (part != me) {
-                    for (std::size_t q = c1; q-- > c0;)
-                        if (q % 2 == parity) sweep.push_back(q);
-                } else if (parity == 0) {
-                    for (std::size_t q = c0; q < c1; ++q)
-                        if (q % 2 == 0) sweep.push_back(q);
-                } else {
-                    for (const bool edge : {false, true})
-                        for (std::size_t q = c0; q < c1; ++q)
-                            if (q % 2 == 1 && (q == c0 || q + 1 == c1) == edge) sweep.push_back(q);
-                }
+#pragma omp for schedule(dynamic, 1)
+        for (std::size_t blk = 0; blk < blocks; ++blk) {
+            const auto k_begin = static_cast<std::uint32_t>(blk * kPairBlock);
+            const auto k_end =
+                static_cast<std::uint32_t>(std::min<std::uint64_t>(pair_total, (blk + 1) * kPairBlock));
+            if (vector_sweep && all_frictional({pc_state + k_begin, pc_state + k_end})) {
+                sweep_frictional_pairs(frictional, batch, k_begin, k_end, dt);
+                continue;
             }
-        const auto wait_for = [&](std::size_t e) {  // until layer e is swept
-            for (int spins = 0; layer_done[e].load(std::memory_order_acquire) == 0; ++spins)
-                spins < 4096 ? spin_pause() : std::this_thread::yield();
-        };
-        for (const std::size_t s : sweep) {
-            if (!take(layer_taken[s])) continue;
-            // Wait for the even layers that write into this one and that this one writes into (the
-            // sums start at zero: pass 2 leaves them so).
-            if (s % 2 == 1)
-                for (const std::size_t e : {s - 1, s + 1})
-                    if (e < layers) wait_for(e);
-            late_from = layer[std::min(s + 2, layers)];
-            const std::uint32_t k_begin = begin[layer[s]], k_end = begin[layer[s + 1]];
-            if (vector_sweep) {
-                if (all_frictional({pc_state + k_begin, pc_state + k_end})) {
-                    sweep_frictional_pairs(frictional, batch, k_begin, k_end, late_from, dt);
-                    layer_done[s].store(1, std::memory_order_release);
-                    continue;
-                }
-            }
-            // One loop over the layer's pairs, the owner's data read for each (from L1): a loop per
+            // One loop over the block's pairs, the owner's data read for each (from L1): a loop per
             // particle over its three or four pairs ends unpredictably, which cost more.
             for (std::uint32_t k = k_begin; k < k_end; ++k) {
                 const std::uint32_t i = owner[k];
@@ -328,7 +242,6 @@ double Simulation::compute_forces(bool kick, double half_dt, bool keep_pair_forc
                     pc_touching[k] = touch;
                     const int l = count;
                     batch_pair[l] = k;
-                    batch_owner[l] = i;
                     put_pair_kinematics(batch, l, d, dist2, ri, rj, v[j] - vi, wi, w[j], inv_mi, inv_m[j]);
                     if (!uniform_params) {
                         batch.e_star[l] = pp.e_star;
@@ -357,6 +270,7 @@ double Simulation::compute_forces(bool kick, double half_dt, bool keep_pair_forc
                 const Vec3 dv = v[j] - vi, wj = w[j];
                 if (state == kBond) {
                     const int l = bond_count;
+                    bond_pair[l] = k;
                     put_pair_kinematics(bonds, l, d, dist2, ri, rj, dv, wi, wj, inv_mi, inv_m[j]);
                     bonds.e_star[l] = pp.e_star;
                     bonds.g_star[l] = pp.g_star;
@@ -368,15 +282,15 @@ double Simulation::compute_forces(bool kick, double half_dt, bool keep_pair_forc
                     bonds.hx[l] = h.x;
                     bonds.hy[l] = h.y;
                     bonds.hz[l] = h.z;
-                    waiting[waiting_count++] = {k, i, Waits::Bond, l, {}, {}, {}};
                     bond_count = l + 1;
-                    if (bond_count == BondBatch::kSize || waiting_count == kMaxWaiting) apply_waiting();
+                    if (bond_count == BondBatch::kSize) flush_bonds();
                     continue;
                 }
                 if (state == kNeck && sintering_[pair]->neck_elasticity == NeckElasticity::Disc) {
                     const SinteringConfig& sc = *sintering_[pair];
                     const NeckConstants& nc = neck_constants[pair];
                     const int l = neck_count;
+                    neck_pair[l] = k;
                     put_pair_kinematics(necks, l, d, dist2, ri, rj, dv, wi, wj, inv_mi, inv_m[j]);
                     necks.e_star[l] = pp.e_star;
                     necks.g_star[l] = pp.g_star;
@@ -398,9 +312,8 @@ double Simulation::compute_forces(bool kick, double half_dt, bool keep_pair_forc
                     necks.hx[l] = h.x;
                     necks.hy[l] = h.y;
                     necks.hz[l] = h.z;
-                    waiting[waiting_count++] = {k, i, Waits::Neck, l, {}, {}, {}};
                     neck_count = l + 1;
-                    if (neck_count == NeckBatch::kSize || waiting_count == kMaxWaiting) apply_waiting();
+                    if (neck_count == NeckBatch::kSize) flush_necks();
                     continue;
                 }
                 const PairKinematics g = pair_kinematics(d.x, d.y, d.z, dist2, ri, rj, dv.x, dv.y, dv.z, wi.x,
@@ -416,110 +329,75 @@ double Simulation::compute_forces(bool kick, double half_dt, bool keep_pair_forc
                                                         pc_.equilibrium[k]})
                                    : BondLaw::evaluate({pp, sintering_[pair]->neck_elasticity}, g, dt,
                                                        {hist, pc_.viscous_overlap[k], pc_.neck_radius[k]});
-                const Vec3& ft = cf.tangential;
-                const double fn_total = cf.normal_total, fn_elastic = cf.normal_elastic,
-                             fn_sintering = cf.normal_sintering;
-                const double di = g.di, dj = g.dj;
-                const Vec3 nxf = cross(nrm, ft);
-                const Vec3 fk = ft - fn_total * nrm;
-                pc_force[k] = fk;
-                pc_elastic[k] = fn_elastic;
-                pc_.normal_sintering[k] = fn_sintering;
+                const Vec3 nxf = cross(nrm, cf.tangential);
+                pc_force[k] = cf.tangential - cf.normal_total * nrm;
+                pc_elastic[k] = cf.normal_elastic;
+                pc_.normal_sintering[k] = cf.normal_sintering;
                 pc_state[k] = state;
                 pc_touching[k] = 1;
-                if (waiting_count > 0) {
-                    waiting[waiting_count++] = {k, i, Waits::Done, 0, fk, di * nxf, dj * nxf};
-                    if (waiting_count == kMaxWaiting) apply_waiting();
-                    continue;
-                }
-                apply(k, i, j, j >= late_from, fk, di * nxf, dj * nxf);
+                torques[k] = {{g.di * nxf, g.dj * nxf}};
             }
-            if (waiting_count > 0) apply_waiting();
+            if (bond_count > 0) flush_bonds();
+            if (neck_count > 0) flush_necks();
             if (count > 0) flush();
-            layer_done[s].store(1, std::memory_order_release);
         }
-        // Pass 2: each particle adds its late pairs, then its walls, then gravity; with `kick`, the
-        // second half kick. The particles of a layer are complete once the layer and the one
-        // before it are swept (and, for the last layer, the first, which holds the late pairs), so
-        // a thread goes on to them without waiting for the whole of pass 1.
-        const std::uint32_t* lb = pairs_.late_begin.data();
-        const std::uint32_t* lp = pairs_.late.data();
+        // Pass 2 (after the implicit barrier): each particle adds its contacts, then its walls,
+        // then gravity; with `kick`, the second half kick.
         const Vec3 g = gravity_;
         const bool gravity = g.x != 0.0 || g.y != 0.0 || g.z != 0.0;
         const double alpha = case_.simulation.local_damping;
-        // Each thread takes the particles of its own block of layers, which it has just swept (in
-        // its cache), then layers left in the other blocks, from their far ends.
-        std::vector<std::size_t> chunks;  // layers; with no layers, chunk 0 is every particle
-        if (layers == 0 && me == 0) chunks.push_back(0);
-        for (std::size_t d = 0; d < threads && layers > 0; ++d) {
-            const std::size_t part = (me + d) % threads;
-            const std::size_t c0 = block_edge(part), c1 = std::max(c0, block_edge(part + 1));
-            if (part == me) {
-                for (std::size_t q = c0; q < c1; ++q) chunks.push_back(q);
-            } else {
-                for (std::size_t q = c1; q-- > c0;) chunks.push_back(q);
-            }
-        }
         double zt = 0.0;
-        for (const std::size_t q : chunks) {
-            if (layers > 0 && !take(layer_taken_pass2[q])) continue;
-            if (layers > 0) {
-                wait_for(q);
-                if (q > 0) wait_for(q - 1);
-                if (q + 1 == layers) wait_for(0);
+#pragma omp for schedule(static) nowait
+        for (std::size_t i = 0; i < n; ++i) {
+            Vec3 fi{}, ti{};
+            for (std::uint32_t e = cb[i]; e < cb[i + 1]; ++e) {
+                // The pair, and whether i is its partner j (then -F); a pair that let go keeps its
+                // last force in its slot until the next build, and adds a signed zero.
+                const std::uint32_t c = contribution[e], k = c >> 1, side = c & 1u;
+                const double on = pc_touching[k] != 0 ? 1.0 : 0.0;
+                fi += ((side != 0 ? -1.0 : 1.0) * on) * pc_force[k];
+                ti += on * torques[k].on[side];
             }
-            const std::size_t p0 = layers > 0 ? layer[q] : 0, p1 = layers > 0 ? layer[q + 1] : n;
-            for (std::size_t i = p0; i < p1; ++i) {
-                Vec3 fi = sums[i].force(), ti = sums[i].torque();
-                sums[i] = ForceRow{};  // for the next pass, while the row is in the cache
-                for (std::uint32_t s = lb[i]; s < lb[i + 1]; ++s) {
-                    const std::uint32_t k = lp[s];
-                    // A pair that let go keeps its last force in its slot until the next build.
-                    if (!pc_touching[k]) continue;
-                    fi -= pc_force[k];
-                    ti += torque_late[k];
+            for (std::size_t wl = 0; wl < nw; ++wl) {
+                const std::size_t c = i * nw + wl;
+                const Wall& wall = walls_[wl];
+                const WallContactGeometry geo = wall_contact(wall, x[i], rad[i]);
+                if (geo.overlap <= 0.0) {
+                    wc_.touching[c] = 0;
+                    wc_.tangential[c] = Vec3{};
+                    wc_.force[c] = Vec3{};
+                    wc_.normal_elastic[c] = 0.0;
+                    continue;
                 }
-                for (std::size_t wl = 0; wl < nw; ++wl) {
-                    const std::size_t c = i * nw + wl;
-                    const Wall& wall = walls_[wl];
-                    const WallContactGeometry geo = wall_contact(wall, x[i], rad[i]);
-                    if (geo.overlap <= 0.0) {
-                        wc_.touching[c] = 0;
-                        wc_.tangential[c] = Vec3{};
-                        wc_.force[c] = Vec3{};
-                        wc_.normal_elastic[c] = 0.0;
-                        continue;
-                    }
-                    const double lever = std::max(geo.lever, 0.0);
-                    const Vec3 vrel = geo.surface_velocity - v[i] - cross(lever * w[i], geo.n);
-                    const double vn = dot(vrel, geo.n);
-                    const Vec3 vt = vrel - vn * geo.n;
-                    const double m_star = 1.0 / inv_m[i];
-                    const PairParameters& pp = wall_params_[std::size_t(mat[i]) * nw + wl];
-                    const NormalForce fn = kelvin_voigt_normal(pp, rad[i], m_star, geo.overlap, -vn);
-                    Vec3& hist = wc_.tangential[c];
-                    rotate_history_into_plane(hist, geo.n);
-                    const Vec3 ft =
-                        mindlin_coulomb_tangential(pp, rad[i], m_star, geo.overlap, fn.total, vt, dt, hist);
-                    const Vec3 fw = ft - fn.total * geo.n;
-                    fi += fw;
-                    ti += lever * cross(geo.n, ft);
-                    wc_.force[c] = fw;
-                    wc_.normal_elastic[c] = fn.elastic;
-                    wc_.lever[c] = lever;
-                    wc_.normal[c] = geo.n;
-                    wc_.touching[c] = 1;
-                }
-                if (gravity) fi += p_.mass[i] * g;
-                p_.f[i] = fi;
-                p_.t[i] = ti;
-                if (!kick) continue;
-                const Vec3 vi = p_.v[i] + (half_dt * p_.inv_mass[i]) * damped(fi, p_.v[i], alpha);
-                const Vec3 wi = p_.w[i] + (half_dt * p_.inv_inertia[i]) * damped(ti, p_.w[i], alpha);
-                p_.v[i] = vi;
-                p_.w[i] = wi;
-                zt += (((vi.x + vi.y) + (vi.z + wi.x)) + (wi.y + wi.z)) * 0.0;
+                const double lever = std::max(geo.lever, 0.0);
+                const Vec3 vrel = geo.surface_velocity - v[i] - cross(lever * w[i], geo.n);
+                const double vn = dot(vrel, geo.n);
+                const Vec3 vt = vrel - vn * geo.n;
+                const double m_star = 1.0 / inv_m[i];
+                const PairParameters& pp = wall_params_[std::size_t(mat[i]) * nw + wl];
+                const NormalForce fn = kelvin_voigt_normal(pp, rad[i], m_star, geo.overlap, -vn);
+                Vec3& hist = wc_.tangential[c];
+                rotate_history_into_plane(hist, geo.n);
+                const Vec3 ft =
+                    mindlin_coulomb_tangential(pp, rad[i], m_star, geo.overlap, fn.total, vt, dt, hist);
+                const Vec3 fw = ft - fn.total * geo.n;
+                fi += fw;
+                ti += lever * cross(geo.n, ft);
+                wc_.force[c] = fw;
+                wc_.normal_elastic[c] = fn.elastic;
+                wc_.lever[c] = lever;
+                wc_.normal[c] = geo.n;
+                wc_.touching[c] = 1;
             }
+            if (gravity) fi += p_.mass[i] * g;
+            p_.f[i] = fi;
+            p_.t[i] = ti;
+            if (!kick) continue;
+            const Vec3 vi = p_.v[i] + (half_dt * p_.inv_mass[i]) * damped(fi, p_.v[i], alpha);
+            const Vec3 wi = p_.w[i] + (half_dt * p_.inv_inertia[i]) * damped(ti, p_.w[i], alpha);
+            p_.v[i] = vi;
+            p_.w[i] = wi;
+            zt += (((vi.x + vi.y) + (vi.z + wi.x)) + (wi.y + wi.z)) * 0.0;
         }
         // Exactly 0 unless a velocity is not finite, whatever the order of the threads' sums.
 #pragma omp atomic

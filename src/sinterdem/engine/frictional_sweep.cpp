@@ -9,11 +9,9 @@
 namespace sdem {
 
 namespace {
-using SweepFn = void(const FrictionalSweep&, FrictionalBatch&, std::uint32_t, std::uint32_t, std::uint32_t,
-                     double);
+using SweepFn = void(const FrictionalSweep&, FrictionalBatch&, std::uint32_t, std::uint32_t, double);
 
-[[noreturn]] void no_sweep(const FrictionalSweep&, FrictionalBatch&, std::uint32_t, std::uint32_t,
-                           std::uint32_t, double) {
+[[noreturn]] void no_sweep(const FrictionalSweep&, FrictionalBatch&, std::uint32_t, std::uint32_t, double) {
     throw std::logic_error("sweep_frictional_pairs: the vector sweep needs AVX-512");
 }
 }  // namespace
@@ -24,9 +22,9 @@ bool frictional_sweep_available() {
 }
 
 void sweep_frictional_pairs(const FrictionalSweep& s, FrictionalBatch& batch, std::uint32_t k_begin,
-                            std::uint32_t k_end, std::uint32_t late_from, double dt) {
+                            std::uint32_t k_end, double dt) {
     simd::pick<SweepFn>(no_sweep, nullptr, SDEM_SIMD_VARIANT(detail::sweep_frictional_pairs_avx512))(
-        s, batch, k_begin, k_end, late_from, dt);
+        s, batch, k_begin, k_end, dt);
 }
 
 }  // namespace sdem

@@ -24,20 +24,10 @@
 
 namespace sdem {
 
-// A particle's force and torque sums while the force pass adds its contacts up, in one cache
-// line: F_x, F_y, F_z, 0, T_x, T_y, T_z, 0 (pass 2 moves them into Particles::f and t). One
-// vector load, add and store per contact and particle, where three-vectors took eighteen.
-struct alignas(64) ForceRow {
-    double v[8] = {};
-    Vec3 force() const { return {v[0], v[1], v[2]}; }
-    Vec3 torque() const { return {v[4], v[5], v[6]}; }
-    // += f, += t (a contact's force on its i); add_reaction: -= f, += t (on its j).
-    void add(const Vec3& f, const Vec3& t) {
-        v[0] += f.x, v[1] += f.y, v[2] += f.z, v[4] += t.x, v[5] += t.y, v[6] += t.z;
-    }
-    void add_reaction(const Vec3& f, const Vec3& t) {
-        v[0] -= f.x, v[1] -= f.y, v[2] -= f.z, v[4] += t.x, v[5] += t.y, v[6] += t.z;
-    }
+// The torques a pair contact puts on its i (on[0]) and its j (on[1]), by pair: the force pass's
+// first pass writes them with the pair's force, its second adds them to the particles.
+struct PairTorques {
+    Vec3 on[2];
 };
 
 // What a contact reads of a particle, packed into three 32-byte rows (a cache line and a half, where
@@ -72,16 +62,14 @@ struct FrictionalSweep {
     const std::uint32_t* partner = nullptr;
     const std::uint8_t* image = nullptr;
     const Vec3* shift = nullptr;
-    // Pair contacts (read and written). The force and normal elastic force of a touching pair are
-    // stored only with `store_forces` (the late pairs' forces always: pass 2 adds them).
+    // Pair contacts (read and written): whether they touch, history, force and torques of a touching
+    // pair, and its normal elastic force only with `store_forces`.
     std::uint8_t* touching = nullptr;
     Vec3* tangential = nullptr;
     Vec3* force = nullptr;
     double* normal_elastic = nullptr;
     bool store_forces = true;
-    // Particle sums (added to) and the j-torques kept for pass 2 of late pairs.
-    ForceRow* sums = nullptr;
-    Vec3* torque_late = nullptr;
+    PairTorques* torques = nullptr;
 };
 
 // Whether the vector sweep runs: on processors with AVX-512, unless the kernels' instruction set
@@ -89,16 +77,15 @@ struct FrictionalSweep {
 // the pair-by-pair path.
 bool frictional_sweep_available();
 
-// Pairs [k_begin, k_end), every one frictional: contact test, law, stores, and the sums (a pair
-// whose partner is >= late_from keeps j's force and torque for pass 2). Only where
+// Pairs [k_begin, k_end), every one frictional: contact test, law and stores. Only where
 // frictional_sweep_available().
 void sweep_frictional_pairs(const FrictionalSweep& s, FrictionalBatch& batch, std::uint32_t k_begin,
-                            std::uint32_t k_end, std::uint32_t late_from, double dt);
+                            std::uint32_t k_end, double dt);
 
 namespace detail {
 // The AVX-512 build (frictional_sweep_avx512.cpp).
 void sweep_frictional_pairs_avx512(const FrictionalSweep& s, FrictionalBatch& batch, std::uint32_t k_begin,
-                                   std::uint32_t k_end, std::uint32_t late_from, double dt);
+                                   std::uint32_t k_end, double dt);
 }  // namespace detail
 
 }  // namespace sdem

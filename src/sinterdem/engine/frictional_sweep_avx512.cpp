@@ -10,7 +10,7 @@ namespace sdem::detail {
 using namespace simd::avx512;
 
 void sweep_frictional_pairs_avx512(const FrictionalSweep& s, FrictionalBatch& b, std::uint32_t k_begin,
-                                   std::uint32_t k_end, std::uint32_t late_from, double dt) {
+                                   std::uint32_t k_end, double dt) {
     constexpr int kLanes = 8, kGroups = FrictionalBatch::kSize / kLanes;
     static_assert(FrictionalBatch::kSize % kLanes == 0);
     // The periodic shifts as rows of four, for aligned loads.
@@ -18,16 +18,14 @@ void sweep_frictional_pairs_avx512(const FrictionalSweep& s, FrictionalBatch& b,
     for (int m = 0; m < kPeriodicImages; ++m) _mm256_store_pd(shift[m], load3(s.shift[m]));
     for (std::uint32_t k0 = k_begin; k0 < k_end; k0 += FrictionalBatch::kSize) {
         const int nb = static_cast<int>(min_u32(FrictionalBatch::kSize, k_end - k0));
-        // The next batch's partners, asked for a batch ahead: their rows (in the next layer, beyond
-        // what the hardware prefetcher follows) and their sums (for writing): two threads' sweeps
-        // share the cache and memory below the cores' own, so the rows are asked for early.
+        // The next batch's partners' rows, asked for a batch ahead (up to a cell layer away, beyond
+        // what the hardware prefetcher follows).
         for (std::uint32_t k = k0 + FrictionalBatch::kSize,
                            e = min_u32(k_end, k0 + 2 * FrictionalBatch::kSize);
              k < e; ++k) {
             const char* row = reinterpret_cast<const char*>(&s.kin[s.partner[k]]);  // 96 bytes: two lines
             __builtin_prefetch(row, 0, 3);
             __builtin_prefetch(row + 64, 0, 3);
-            __builtin_prefetch(s.sums[s.partner[k]].v, 1, 3);
         }
         std::uint32_t touch = 0;
         for (int g = 0; g * kLanes < nb; ++g) {
@@ -99,8 +97,8 @@ void sweep_frictional_pairs_avx512(const FrictionalSweep& s, FrictionalBatch& b,
         }
         b.count = nb;
         frictional_batch_avx512(b, dt);
-        // Stores of the touching pairs: whether they touch, history, and (store_forces) force and normal
-        // elastic force.
+        // Stores of the touching pairs: whether they touch, history, force, torques and (store_forces)
+        // normal elastic force.
         for (int g = 0; g < kGroups && g * kLanes < nb; ++g) {
             const int l0 = g * kLanes, nv = min_int(kLanes, nb - l0);
             const std::uint32_t kg = k0 + l0;
@@ -109,62 +107,16 @@ void sweep_frictional_pairs_avx512(const FrictionalSweep& s, FrictionalBatch& b,
             _mm_mask_storeu_epi8(s.touching + kg, valid, _mm_maskz_set1_epi8(touching, 1));
             store_vec3s(s.tangential + kg, touching, _mm512_load_pd(b.hx + l0), _mm512_load_pd(b.hy + l0),
                         _mm512_load_pd(b.hz + l0));
-            if (!s.store_forces) continue;
             store_vec3s(s.force + kg, touching, _mm512_load_pd(b.fx + l0), _mm512_load_pd(b.fy + l0),
                         _mm512_load_pd(b.fz + l0));
-            _mm512_mask_storeu_pd(s.normal_elastic + kg, touching, _mm512_load_pd(b.fe + l0));
+            if (s.store_forces)
+                _mm512_mask_storeu_pd(s.normal_elastic + kg, touching, _mm512_load_pd(b.fe + l0));
         }
-        // Each pair's row for its i (F, T_i) and for its j (-F, T_j), then the sums, in pair order,
-        // of the touching pairs only: x + (-F) is x - F to the bit.
-        alignas(64) double row_i[FrictionalBatch::kSize][8],
-            row_j[FrictionalBatch::kSize][8];  // not zero-filled
-        const __m512d zero = _mm512_setzero_pd(), sign = _mm512_set1_pd(-0.0);
-        for (int g = 0; g < kGroups && g * kLanes < nb; ++g) {
-            const int l0 = g * kLanes;
-            const __m512d fx = _mm512_load_pd(b.fx + l0), fy = _mm512_load_pd(b.fy + l0),
-                          fz = _mm512_load_pd(b.fz + l0);
-            const __m512d on_i[8] = {fx,
-                                     fy,
-                                     fz,
-                                     zero,
-                                     _mm512_load_pd(b.tix + l0),
-                                     _mm512_load_pd(b.tiy + l0),
-                                     _mm512_load_pd(b.tiz + l0),
-                                     zero};
-            const __m512d on_j[8] = {
-                _mm512_xor_pd(fx, sign),    _mm512_xor_pd(fy, sign),    _mm512_xor_pd(fz, sign),    zero,
-                _mm512_load_pd(b.tjx + l0), _mm512_load_pd(b.tjy + l0), _mm512_load_pd(b.tjz + l0), zero};
-            __m512d rows[8];
-            transpose_8x8(on_i, rows);
-            for (int p = 0; p < kLanes; ++p) _mm512_store_pd(row_i[l0 + p], rows[p]);
-            transpose_8x8(on_j, rows);
-            for (int p = 0; p < kLanes; ++p) _mm512_store_pd(row_j[l0 + p], rows[p]);
-        }
-        // The owner's sum stays in a register over the run of its pairs (the pairs are listed by
-        // owner): loaded by a select (not a branch, which would be as good as random) for a new owner
-        // and stored at the run's last touching pair; the pairs before it store to a scratch row, so
-        // that no load of an owner's row waits for a store to it and a run adds in registers. No
-        // pair writes an owner's row as a partner during the owner's run (j > i).
-        alignas(64) double scratch[8];
-        __m512d acc = _mm512_setzero_pd();
-        std::uint32_t held = ~std::uint32_t{0};
         for (std::uint32_t m = touch; m != 0;) {
             const int l = __builtin_ctz(m);
             m &= m - 1;
-            const std::uint32_t k = k0 + static_cast<std::uint32_t>(l), i = s.owner[k], j = s.partner[k];
-            const bool last = m == 0 || s.owner[k0 + static_cast<std::uint32_t>(__builtin_ctz(m))] != i;
-            double* si = s.sums[i].v;
-            acc = _mm512_mask_blend_pd(_cvtu32_mask8(i == held ? 0u : 0xFFu), acc, _mm512_load_pd(si));
-            held = i;
-            acc = _mm512_add_pd(acc, _mm512_load_pd(row_i[l]));
-            _mm512_store_pd(last ? si : scratch, acc);
-            if (j >= late_from) {
-                s.torque_late[k] = {b.tjx[l], b.tjy[l], b.tjz[l]};
-                s.force[k] = {b.fx[l], b.fy[l], b.fz[l]};
-                continue;
-            }
-            double* sj = s.sums[j].v;
-            _mm512_store_pd(sj, _mm512_add_pd(_mm512_load_pd(sj), _mm512_load_pd(row_j[l])));
+            s.torques[k0 + static_cast<std::uint32_t>(l)] = {
+                {{b.tix[l], b.tiy[l], b.tiz[l]}, {b.tjx[l], b.tjy[l], b.tjz[l]}}};
         }
     }
 }

@@ -85,7 +85,8 @@ void Simulation::rebuild() {
     transpose_stale_ = true;
     const std::size_t m = pairs_.size();
     pc_.size_to(m);
-    torque_late_.resize(m);
+    pair_torques_.resize(m);
+    list_contributions(pairs_, p_.id);
 
     // Every new pair starts fresh, unless the pair touched or had sintered in the old list: then
     // its history (the History fields of kPairFields) comes along, flipped as declared when the

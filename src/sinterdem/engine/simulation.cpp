@@ -130,7 +130,6 @@ Simulation::Simulation(const Case& c) : case_(c) {
     p_.mass.resize(n);
     p_.inv_mass.resize(n);
     p_.inv_inertia.resize(n);
-    force_rows_.resize(n);
     kin_.resize(n);
     double mean_radius = 0.0;
     for (std::size_t i = 0; i < n; ++i) {

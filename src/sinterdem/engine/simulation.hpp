@@ -7,11 +7,11 @@
 //   3. time       t += dt; temperature T(t) of the stage; radii r = r0 (1 + alpha (T - T_ref))
 //   4. neighbours rebuild the cell grid and pair list when a particle moved or grew by more than
 //                 half the skin since the last build (contact history is carried over by id)
-//   5. forces     pass 1: the z-layers of the cell grid, a contiguous block of them per thread,
-//                 even layers before the odd ones between them: each pair contact writes its own
-//                 slots and adds its force to i and j; pass 2: every particle adds its late pairs
-//                 (across a periodic z boundary), its wall contacts, gravity. Each particle's sum
-//                 has one order, so the results do not depend on the number of threads.
+//   5. forces     pass 1: blocks of pairs, taken by the threads as they come: each pair contact
+//                 writes its force, torques and history into its own slots; pass 2: every particle
+//                 adds its contacts in the order of its contribution list (by the other
+//                 particle's id), its wall contacts, gravity. Each particle's sum has one order,
+//                 so the results do not depend on the number of threads.
 //   6. half kick  with the new forces
 //   7. servo      pressure-controlled walls set their velocity for the next step
 #pragma once
@@ -231,10 +231,9 @@ class Simulation {
     // time, when a position, velocity or angular velocity (so also a force or torque) is not
     // finite after the step.
     //
-    // keep_pair_forces = false: the step need not store each touching pair's force and normal
-    // elastic force (pair_contacts()) where the vector sweep evaluates them: what reads them (the
-    // stresses, energies and force balance of the outputs) must not come before a step that keeps
-    // them. Pass 2 and the dynamics never need them.
+    // keep_pair_forces = false: the step need not store each touching pair's normal elastic force
+    // (pair_contacts()) where the vector sweep evaluates it: what reads it (the energies of the
+    // outputs) must not come before a step that keeps it. The dynamics never need it.
     void advance(double dt, bool keep_pair_forces = true);
 
     // The automatic step (TimeStepBounds::automatic with the case's time_step_safety); see
@@ -382,11 +381,9 @@ class Simulation {
     } reorder_;
     // Largest radius growth since the last build [m]; < 0: to be measured (after a restore).
     double growth_since_build_ = -1.0;
-    std::vector<Vec3> torque_late_;  // torque on j of the late pairs (PairList::late), by pair
-    std::vector<ForceRow>
-        force_rows_;  // per particle: the force pass's sums (frictional_sweep.hpp), zero between passes
-    std::vector<KinematicRow> kin_;  // per particle: what the vector sweep reads of it
-    bool kin_fresh_ = false;         // kin_ holds the particles as they are now (advance)
+    std::vector<PairTorques> pair_torques_;  // by pair: the torques of its last force evaluation
+    std::vector<KinematicRow> kin_;          // per particle: what the vector sweep reads of it
+    bool kin_fresh_ = false;                 // kin_ holds the particles as they are now (advance)
     // Particles::v_contact and w_contact are stale: kin_ holds the values (advance, for the sweep).
     bool contact_velocities_in_rows_ = false;
     WallContacts wc_;

@@ -283,26 +283,6 @@ void build_pair_list(const CellGrid& grid, const PeriodicBox& box, std::span<con
     }
     out.as_partner_begin.clear();  // transpose_pair_list() makes them when they are asked for
     out.as_partner.clear();
-
-    // Layers, and the pairs whose partner lies beyond the layer after its owner's, by partner:
-    // only the first layer has them (across a periodic z boundary, its partners in the last layer;
-    // the pair-list test checks that no other layer does).
-    const std::size_t layers = static_cast<std::size_t>(grid.dims[2]), per_layer = nc / layers;
-    out.layer_begin.resize(layers + 1);
-    for (std::size_t z = 0; z <= layers; ++z) out.layer_begin[z] = grid.cell_start[z * per_layer];
-    std::vector<std::pair<std::uint32_t, std::uint32_t>> late;  // (partner, pair)
-    if (layers > 2)
-        for (std::uint32_t k = out.begin[out.layer_begin[0]]; k < out.begin[out.layer_begin[1]]; ++k)
-            if (out.partner[k] >= out.layer_begin[2])
-                late.emplace_back(out.partner[k], static_cast<std::uint32_t>(k));
-    std::sort(late.begin(), late.end());
-    out.late_begin.assign(n + 1, 0);
-    out.late.resize(late.size());
-    for (std::size_t e = 0; e < late.size(); ++e) {
-        ++out.late_begin[late[e].first + 1];
-        out.late[e] = late[e].second;
-    }
-    for (std::size_t i = 0; i < n; ++i) out.late_begin[i + 1] += out.late_begin[i];
 }
 
 void transpose_pair_list(PairList& out) {
@@ -315,6 +295,33 @@ void transpose_pair_list(PairList& out) {
     out.as_partner.resize(m);
     for (std::size_t k = 0; k < m; ++k)
         out.as_partner[fill[out.partner[k]]++] = static_cast<std::uint32_t>(k);
+}
+
+void list_contributions(PairList& out, std::span<const std::int64_t> id) {
+    const std::size_t n = out.begin.size() - 1, m = out.partner.size();
+    out.contribution_begin.assign(n + 1, 0);
+    for (std::size_t i = 0; i < n; ++i) out.contribution_begin[i + 1] = out.begin[i + 1] - out.begin[i];
+    for (std::size_t k = 0; k < m; ++k) ++out.contribution_begin[out.partner[k] + 1];
+    for (std::size_t i = 0; i < n; ++i) out.contribution_begin[i + 1] += out.contribution_begin[i];
+    out.contribution.resize(2 * m);
+    std::vector<std::uint32_t> fill(out.contribution_begin.begin(), out.contribution_begin.end() - 1);
+    for (std::size_t k = 0; k < m; ++k) {
+        out.contribution[fill[out.owner[k]]++] = static_cast<std::uint32_t>(2 * k);
+        out.contribution[fill[out.partner[k]]++] = static_cast<std::uint32_t>(2 * k + 1);
+    }
+    const auto other = [&](std::uint32_t c) {
+        return id[(c & 1u) ? out.owner[c >> 1] : out.partner[c >> 1]];
+    };
+    for (std::size_t i = 0; i < n; ++i)
+        std::sort(out.contribution.begin() + out.contribution_begin[i],
+                  out.contribution.begin() + out.contribution_begin[i + 1],
+                  [&](std::uint32_t a, std::uint32_t b) {
+                      const std::int64_t ia = other(a), ib = other(b);
+                      if (ia != ib) return ia < ib;
+                      if (out.image[a >> 1] != out.image[b >> 1])
+                          return out.image[a >> 1] < out.image[b >> 1];
+                      return a < b;
+                  });
 }
 
 bool pair_list_may_miss_contact(const CellGrid& grid, const PeriodicBox& box, std::span<const Vec3> x_build,

@@ -47,13 +47,10 @@ struct PairList {
     // empty until transpose_pair_list() (the force pass does not need it, the stress analysis does).
     std::vector<std::uint32_t> as_partner_begin;  // n + 1
     std::vector<std::uint32_t> as_partner;
-    // The grid's z-layers of cells as particle ranges (layers + 1 entries). A pair listed at i in
-    // layer s has j in layer s or s + 1, except across a periodic z boundary (i in the first layer,
-    // j in the last): those are the "late" pairs of j, listed by j in increasing pair order, which
-    // the force pass adds to j after its sweep over the layers (engine/simulation.cpp).
-    std::vector<std::uint32_t> layer_begin;
-    std::vector<std::uint32_t> late_begin;  // n + 1
-    std::vector<std::uint32_t> late;
+    // Each particle's pairs in the order the force pass adds them (list_contributions): entry
+    // 2 k + s is pair k, s = 1 where the particle is the pair's partner j.
+    std::vector<std::uint32_t> contribution_begin;  // n + 1
+    std::vector<std::uint32_t> contribution;
 
     std::size_t size() const { return partner.size(); }
 };
@@ -64,6 +61,11 @@ void build_pair_list(const CellGrid& grid, const PeriodicBox& box, std::span<con
 
 // Fills as_partner_begin and as_partner of a built list.
 void transpose_pair_list(PairList& out);
+
+// The contribution lists of OUT: each particle's pairs ordered by the other particle's id (then
+// the image code, then the pair index), so that a particle's force sums its contacts in an order
+// set by the ids alone, not by where the particles are stored.
+void list_contributions(PairList& out, std::span<const std::int64_t> id);
 
 // Whether the pair list built on positions x_build and radii r_build (sorted by `grid`) can miss a
 // contact now that the particles are at x_now and every radius grew by at most `growth`. A pair

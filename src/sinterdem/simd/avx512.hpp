@@ -48,26 +48,6 @@ inline void transpose_8x4(const __m256d r[8], __m512d& a, __m512d& b, __m512d& c
     d = _mm512_shuffle_f64x2(t1, t3, _MM_SHUFFLE(3, 1, 3, 1));
 }
 
-// Eight vectors r[0..7] into eight rows: row l is r[0][l], ..., r[7][l].
-inline void transpose_8x8(const __m512d r[8], __m512d row[8]) {
-    __m512d t[8], u[8];
-    for (int q = 0; q < 4; ++q) {
-        t[2 * q] = _mm512_unpacklo_pd(r[2 * q], r[2 * q + 1]);      // lanes 0, 2, 4, 6 of the two
-        t[2 * q + 1] = _mm512_unpackhi_pd(r[2 * q], r[2 * q + 1]);  // lanes 1, 3, 5, 7
-    }
-    for (int h = 0; h < 2; ++h)        // inputs 0-3 and 4-7
-        for (int o = 0; o < 2; ++o) {  // even and odd lanes
-            const __m512d a = t[4 * h + o], b = t[4 * h + 2 + o];
-            u[4 * h + o] = _mm512_shuffle_f64x2(a, b, _MM_SHUFFLE(2, 0, 2, 0));      // lanes o, 4 + o
-            u[4 * h + 2 + o] = _mm512_shuffle_f64x2(a, b, _MM_SHUFFLE(3, 1, 3, 1));  // lanes 2 + o, 6 + o
-        }
-    for (int q = 0; q < 4; ++q) {  // u[q] holds lanes (q % 2) + 2 (q / 2) and 4 more
-        const int lane = (q % 2) + 2 * (q / 2);
-        row[lane] = _mm512_shuffle_f64x2(u[q], u[4 + q], _MM_SHUFFLE(2, 0, 2, 0));
-        row[lane + 4] = _mm512_shuffle_f64x2(u[q], u[4 + q], _MM_SHUFFLE(3, 1, 3, 1));
-    }
-}
-
 inline __m512i lanes(const long long (&e)[8]) {
     return _mm512_loadu_si512(e);
 }
