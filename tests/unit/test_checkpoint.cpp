@@ -91,7 +91,15 @@ void expect_same_state(const Simulation& a, const Simulation& b) {
     EXPECT_TRUE(same_bits(p.w, q.w));
     EXPECT_TRUE(same_bits(p.f, q.f));
     EXPECT_TRUE(same_bits(p.t, q.t));
-    EXPECT_TRUE(same_bits(p.v_contact, q.v_contact));
+    std::vector<sdem::Vec3> vc_a, vc_b, wc_a, wc_b;
+    for (std::size_t i = 0; i < p.size(); ++i) {
+        vc_a.push_back(a.contact_velocity(i));
+        vc_b.push_back(b.contact_velocity(i));
+        wc_a.push_back(a.contact_angular_velocity(i));
+        wc_b.push_back(b.contact_angular_velocity(i));
+    }
+    EXPECT_TRUE(same_bits(vc_a, vc_b));
+    EXPECT_TRUE(same_bits(wc_a, wc_b));
     EXPECT_TRUE(same_bits(p.radius, q.radius));
     EXPECT_TRUE(same_bits(p.inv_mass, q.inv_mass));
     EXPECT_TRUE(same_bits(p.mass_scale, q.mass_scale));

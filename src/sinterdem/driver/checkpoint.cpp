@@ -194,17 +194,14 @@ struct CheckpointAccess {
         w.put<std::uint64_t>(p.size());
         w.put_vector(p.id);
         w.put_vector(p.material);
-        // The velocities at the contact time, from the sweep's rows where only they hold them.
-        const auto contact_velocities = [&](const std::vector<Vec3>& array, bool angular) {
-            std::vector<Vec3> out = array;
-            if (s.contact_velocities_in_rows_)
-                for (std::size_t i = 0; i < out.size(); ++i)
-                    out[i] = angular ? s.kin_[i].angular_velocity() : s.kin_[i].velocity();
-            return out;
-        };
-        const std::vector<Vec3> v_contact = contact_velocities(p.v_contact, false);
-        const std::vector<Vec3> w_contact = contact_velocities(p.w_contact, true);
-        for (const auto* v : {&p.x, &p.v, &p.w, &p.f, &p.t, &v_contact, &w_contact, &p.x_at_build})
+        // The velocities at the contact time, which the particles' rows hold.
+        std::vector<Vec3> v_contact(p.size()), w_contact(p.size());
+        for (std::size_t i = 0; i < p.size(); ++i) {
+            v_contact[i] = s.kin_[i].velocity();
+            w_contact[i] = s.kin_[i].angular_velocity();
+        }
+        const std::vector<Vec3>* const contact[2] = {&v_contact, &w_contact};
+        for (const auto* v : {&p.x, &p.v, &p.w, &p.f, &p.t, contact[0], contact[1], &p.x_at_build})
             w.put_vector(*v);
         for (const auto* v :
              {&p.radius, &p.radius0, &p.mass, &p.mass_scale, &p.inv_mass, &p.inv_inertia, &p.radius_at_build})
@@ -277,9 +274,11 @@ struct CheckpointAccess {
         Particles& p = s.p_;
         rd.get_vector(p.id, n, "the particle ids");
         rd.get_vector(p.material, n, "the particle materials");
-        for (auto* v : {&p.x, &p.v, &p.w, &p.f, &p.t, &p.v_contact, &p.w_contact, &p.x_at_build})
+        std::vector<Vec3> v_contact, w_contact;
+        for (auto* v : {&p.x, &p.v, &p.w, &p.f, &p.t, &v_contact, &w_contact, &p.x_at_build})
             rd.get_vector(*v, n, "a particle vector array");
-        s.contact_velocities_in_rows_ = false;
+        s.kin_.assign(n, KinematicRow{});
+        for (std::size_t i = 0; i < n; ++i) set_contact_velocities(s.kin_[i], v_contact[i], w_contact[i]);
         s.kin_fresh_ = false;
         for (auto* v :
              {&p.radius, &p.radius0, &p.mass, &p.mass_scale, &p.inv_mass, &p.inv_inertia, &p.radius_at_build})

@@ -79,8 +79,6 @@ double Simulation::compute_forces(bool kick, double half_dt, bool keep_pair_forc
     const std::size_t n = p_.size(), nw = walls_.size();
     const double dt = last_dt_;
     const Vec3* x = p_.x.data();
-    const Vec3* v = p_.v_contact.data();
-    const Vec3* w = p_.w_contact.data();
     const double* rad = p_.radius.data();
     const double* inv_m = p_.inv_mass.data();
     const std::int32_t* mat = p_.material.data();
@@ -122,14 +120,11 @@ double Simulation::compute_forces(bool kick, double half_dt, bool keep_pair_forc
         frictional_sweep_available() && std::none_of(sintering_active_.begin(), sintering_active_.end(),
                                                      [](std::uint8_t a) { return a != 0; });
     KinematicRow* const kin = kin_.data();
-    // The rows are fresh when advance() has just written them and nothing has moved the particles
-    // or changed their radii since; they serve one pass.
-    const bool refresh_kin = vector_sweep && !kin_fresh_;
+    // Every contact reads its particles from their rows. Their position, radius and 1/mass are
+    // fresh when advance() has just written them and nothing has moved the particles or changed
+    // their radii since; they serve one pass.
+    const bool refresh_kin = !kin_fresh_;
     kin_fresh_ = false;
-    // The velocities at the contact time are in the rows alone after a drift for the sweep; the
-    // arrays are needed to fill the rows again, by the walls and by the pair-by-pair path.
-    if (contact_velocities_in_rows_ && (refresh_kin || nw > 0 || !vector_sweep || !all_frictional(pc_.state)))
-        sync_contact_velocities();
     FrictionalSweep frictional{
         kin,         mat,           params,   nm,         uniform_params,   owner,  partner, image, shift,
         pc_touching, pc_tangential, pc_force, pc_elastic, keep_pair_forces, torques};
@@ -138,10 +133,10 @@ double Simulation::compute_forces(bool kick, double half_dt, bool keep_pair_forc
     double z = 0.0;
     // Each thread has its own copies of the pointers (firstprivate): shared ones would be read
     // through the outlined region's argument block after every store.
-#pragma omp parallel if (n >= kParallelMin)                                                          \
-    firstprivate(x, v, w, rad, inv_m, mat, partner, owner, image, shift, params, nm, neck_constants, \
-                 torques, pc_touching, pc_state, pc_tangential, pc_force, pc_elastic, active,        \
-                 uniform_params, dt, vector_sweep, frictional, kin, refresh_kin, cb, contribution)
+#pragma omp parallel if (n >= kParallelMin)                                                              \
+    firstprivate(x, rad, inv_m, mat, partner, owner, image, shift, params, nm, neck_constants, torques,  \
+                 pc_touching, pc_state, pc_tangential, pc_force, pc_elastic, active, uniform_params, dt, \
+                 vector_sweep, frictional, kin, refresh_kin, cb, contribution)
     {
         FrictionalBatch batch;
         std::uint32_t batch_pair[FrictionalBatch::kSize];
@@ -208,7 +203,7 @@ double Simulation::compute_forces(bool kick, double half_dt, bool keep_pair_forc
         };
         if (refresh_kin) {  // every thread's sweep may read any particle's row
 #pragma omp for schedule(static)
-            for (std::size_t i = 0; i < n; ++i) kin[i] = kinematic_row(x[i], rad[i], v[i], inv_m[i], w[i]);
+            for (std::size_t i = 0; i < n; ++i) set_geometry(kin[i], x[i], rad[i], inv_m[i]);
         }
 #pragma omp for schedule(dynamic, 1)
         for (std::size_t blk = 0; blk < blocks; ++blk) {
@@ -223,12 +218,14 @@ double Simulation::compute_forces(bool kick, double half_dt, bool keep_pair_forc
             // particle over its three or four pairs ends unpredictably, which cost more.
             for (std::uint32_t k = k_begin; k < k_end; ++k) {
                 const std::uint32_t i = owner[k];
-                const Vec3 xi = x[i], vi = v[i], wi = w[i];
-                const double ri = rad[i], inv_mi = inv_m[i];
+                const KinematicRow& a = kin[i];
+                const Vec3 xi{a.x[0], a.x[1], a.x[2]}, vi = a.velocity(), wi = a.angular_velocity();
+                const double ri = a.x[3], inv_mi = a.v[3];
                 const PairParameters* row = params + std::size_t(mat[i]) * nm;
                 const std::uint32_t j = partner[k];
-                const Vec3 d = x[j] + shift[image[k]] - xi;
-                const double rj = rad[j], rsum = ri + rj;
+                const KinematicRow& b = kin[j];
+                const Vec3 d = Vec3{b.x[0], b.x[1], b.x[2]} + shift[image[k]] - xi;
+                const double rj = b.x[3], rsum = ri + rj, inv_mj = b.v[3];
                 const double dist2 = norm2(d);
                 const std::uint8_t previous = pc_state[k];
                 const std::size_t pair = std::size_t(mat[i]) * nm + mat[j];
@@ -242,7 +239,8 @@ double Simulation::compute_forces(bool kick, double half_dt, bool keep_pair_forc
                     pc_touching[k] = touch;
                     const int l = count;
                     batch_pair[l] = k;
-                    put_pair_kinematics(batch, l, d, dist2, ri, rj, v[j] - vi, wi, w[j], inv_mi, inv_m[j]);
+                    put_pair_kinematics(batch, l, d, dist2, ri, rj, b.velocity() - vi, wi,
+                                        b.angular_velocity(), inv_mi, inv_mj);
                     if (!uniform_params) {
                         batch.e_star[l] = pp.e_star;
                         batch.g_star[l] = pp.g_star;
@@ -267,11 +265,11 @@ double Simulation::compute_forces(bool kick, double half_dt, bool keep_pair_forc
                     continue;
                 }
                 const std::uint8_t state = next_state(previous, active[pair]);
-                const Vec3 dv = v[j] - vi, wj = w[j];
+                const Vec3 dv = b.velocity() - vi, wj = b.angular_velocity();
                 if (state == kBond) {
                     const int l = bond_count;
                     bond_pair[l] = k;
-                    put_pair_kinematics(bonds, l, d, dist2, ri, rj, dv, wi, wj, inv_mi, inv_m[j]);
+                    put_pair_kinematics(bonds, l, d, dist2, ri, rj, dv, wi, wj, inv_mi, inv_mj);
                     bonds.e_star[l] = pp.e_star;
                     bonds.g_star[l] = pp.g_star;
                     bonds.damping_ratio[l] = pp.damping_ratio;
@@ -291,7 +289,7 @@ double Simulation::compute_forces(bool kick, double half_dt, bool keep_pair_forc
                     const NeckConstants& nc = neck_constants[pair];
                     const int l = neck_count;
                     neck_pair[l] = k;
-                    put_pair_kinematics(necks, l, d, dist2, ri, rj, dv, wi, wj, inv_mi, inv_m[j]);
+                    put_pair_kinematics(necks, l, d, dist2, ri, rj, dv, wi, wj, inv_mi, inv_mj);
                     necks.e_star[l] = pp.e_star;
                     necks.g_star[l] = pp.g_star;
                     necks.damping_ratio[l] = pp.damping_ratio;
@@ -317,7 +315,7 @@ double Simulation::compute_forces(bool kick, double half_dt, bool keep_pair_forc
                     continue;
                 }
                 const PairKinematics g = pair_kinematics(d.x, d.y, d.z, dist2, ri, rj, dv.x, dv.y, dv.z, wi.x,
-                                                         wi.y, wi.z, wj.x, wj.y, wj.z, inv_mi, inv_m[j]);
+                                                         wi.y, wi.z, wj.x, wj.y, wj.z, inv_mi, inv_mj);
                 const Vec3 nrm{g.nx, g.ny, g.nz};
                 Vec3& hist = pc_tangential[k];
                 rotate_history_into_plane(hist, nrm);
@@ -370,7 +368,8 @@ double Simulation::compute_forces(bool kick, double half_dt, bool keep_pair_forc
                     continue;
                 }
                 const double lever = std::max(geo.lever, 0.0);
-                const Vec3 vrel = geo.surface_velocity - v[i] - cross(lever * w[i], geo.n);
+                const Vec3 vrel = geo.surface_velocity - kin[i].velocity() -
+                                  cross(lever * kin[i].angular_velocity(), geo.n);
                 const double vn = dot(vrel, geo.n);
                 const Vec3 vt = vrel - vn * geo.n;
                 const double m_star = 1.0 / inv_m[i];

@@ -32,7 +32,7 @@ struct PairTorques {
 
 // What a contact reads of a particle, packed into three 32-byte rows (a cache line and a half, where
 // the separate arrays take five lines): position and radius, velocity and 1/mass, angular
-// velocity (the velocities those at the contact time, Particles::v_contact and w_contact).
+// velocity (the velocities those at the contact time, which only the rows hold: Simulation::kin_).
 struct alignas(32) KinematicRow {
     double x[4];  // x, y, z, radius
     double v[4];  // v_x, v_y, v_z, 1/mass
@@ -44,6 +44,17 @@ struct alignas(32) KinematicRow {
 inline KinematicRow kinematic_row(const Vec3& x, double radius, const Vec3& v, double inv_mass,
                                   const Vec3& w) {
     return {{x.x, x.y, x.z, radius}, {v.x, v.y, v.z, inv_mass}, {w.x, w.y, w.z, 0.0}};
+}
+
+// The row's position, radius and 1/mass set, its velocities kept.
+inline void set_geometry(KinematicRow& row, const Vec3& x, double radius, double inv_mass) {
+    row.x[0] = x.x, row.x[1] = x.y, row.x[2] = x.z, row.x[3] = radius, row.v[3] = inv_mass;
+}
+
+// The row's velocities set, the rest kept.
+inline void set_contact_velocities(KinematicRow& row, const Vec3& v, const Vec3& w) {
+    row.v[0] = v.x, row.v[1] = v.y, row.v[2] = v.z;
+    row.w[0] = w.x, row.w[1] = w.y, row.w[2] = w.z, row.w[3] = 0.0;
 }
 
 inline constexpr int kPeriodicImages = 27;  // the shift table's length (PeriodicBox::shifts)

@@ -32,19 +32,7 @@ void permute(std::vector<T>& a, const std::vector<std::uint32_t>& order, std::ve
 
 }  // namespace
 
-void Simulation::sync_contact_velocities() {
-    if (!contact_velocities_in_rows_) return;
-    const std::size_t n = p_.size();
-#pragma omp parallel for schedule(static) if (n >= kParallelMin)
-    for (std::size_t i = 0; i < n; ++i) {
-        p_.v_contact[i] = kin_[i].velocity();
-        p_.w_contact[i] = kin_[i].angular_velocity();
-    }
-    contact_velocities_in_rows_ = false;
-}
-
 void Simulation::rebuild() {
-    sync_contact_velocities();  // the rows are rebuilt from the arrays after the reordering
     const std::size_t n = p_.size(), nw = walls_.size();
     const bool parallel = n >= kParallelMin;
 #pragma omp parallel for schedule(static) if (parallel)
@@ -60,8 +48,7 @@ void Simulation::rebuild() {
     permute(p_.x, order, reorder_.vec3);
     permute(p_.v, order, reorder_.vec3);
     permute(p_.w, order, reorder_.vec3);
-    permute(p_.v_contact, order, reorder_.vec3);
-    permute(p_.w_contact, order, reorder_.vec3);
+    permute(kin_, order, reorder_.rows);
     permute(p_.f, order, reorder_.vec3);
     permute(p_.t, order, reorder_.vec3);
     permute(p_.radius, order, reorder_.real);

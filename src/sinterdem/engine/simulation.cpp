@@ -123,8 +123,6 @@ Simulation::Simulation(const Case& c) : case_(c) {
     p_.w.resize(n);
     p_.f.assign(n, Vec3{});
     p_.t.assign(n, Vec3{});
-    p_.v_contact.resize(n);
-    p_.w_contact.resize(n);
     p_.radius.resize(n);
     p_.radius0.resize(n);
     p_.mass.resize(n);
@@ -138,8 +136,9 @@ Simulation::Simulation(const Case& c) : case_(c) {
         p_.id[i] = r.id;
         p_.material[i] = slot_of[static_cast<std::size_t>(m)];
         p_.x[i] = r.position;
-        p_.v[i] = p_.v_contact[i] = r.velocity;
-        p_.w[i] = p_.w_contact[i] = r.angular_velocity;
+        p_.v[i] = r.velocity;
+        p_.w[i] = r.angular_velocity;
+        set_contact_velocities(kin_[i], r.velocity, r.angular_velocity);
         p_.radius0[i] = r.radius;
         p_.mass[i] = all_mats[m].density * 4.0 / 3.0 * kPi * r.radius * r.radius * r.radius;
         max_radius0_ = std::max(max_radius0_, r.radius);
@@ -197,10 +196,10 @@ std::int64_t Simulation::index_of(std::int64_t id) const {
 }
 
 void Simulation::stop_particles() {
-    for (std::size_t i = 0; i < p_.size(); ++i)
-        p_.v[i] = p_.w[i] = p_.v_contact[i] = p_.w_contact[i] = Vec3{};
-    kin_fresh_ = false;
-    contact_velocities_in_rows_ = false;
+    for (std::size_t i = 0; i < p_.size(); ++i) {
+        p_.v[i] = p_.w[i] = Vec3{};
+        set_contact_velocities(kin_[i], Vec3{}, Vec3{});
+    }
 }
 
 void Simulation::strain_affinely(const Mat3& g, const Vec3& origin) {
@@ -265,10 +264,8 @@ Simulation::Drift Simulation::kick_and_drift(double dt, double h) {
     // temperature, so their growth since the build is measured again only after a change.
     const bool measure_growth = growth_since_build_ < 0.0;
     double max_d2 = 0.0, max_dr = measure_growth ? 0.0 : growth_since_build_;
-    // The vector sweep's rows of the particles are written here too, while their values are at
-    // hand; a rebuild (which reorders the particles) or new radii before the forces make the
-    // force pass write them again.
-    const bool pack = frictional_sweep_available();
+    // The particles' rows (kin_) are written here too, while their values are at hand; new radii
+    // or positions before the forces make the force pass copy those again.
     KinematicRow* const kin = kin_.data();
 #pragma omp parallel for schedule(static) reduction(max : max_d2, max_dr) if (n >= kParallelMin)
     for (std::size_t i = 0; i < n; ++i) {
@@ -279,19 +276,11 @@ Simulation::Drift Simulation::kick_and_drift(double dt, double h) {
         p_.v[i] = vi;
         p_.w[i] = wi;
         p_.x[i] = xi;
-        // The velocities at the contact time go into the rows alone where the sweep reads them
-        // (a force pass that needs them as arrays copies them over: sync_contact_velocities).
-        if (pack) {
-            kin[i] = kinematic_row(xi, p_.radius[i], vi + dv, p_.inv_mass[i], wi + dw);
-        } else {
-            p_.v_contact[i] = vi + dv;
-            p_.w_contact[i] = wi + dw;
-        }
+        kin[i] = kinematic_row(xi, p_.radius[i], vi + dv, p_.inv_mass[i], wi + dw);
         max_d2 = std::max(max_d2, norm2(xi - p_.x_at_build[i]));
         if (measure_growth) max_dr = std::max(max_dr, p_.radius[i] - p_.radius_at_build[i]);
     }
-    kin_fresh_ = pack;
-    contact_velocities_in_rows_ = pack;
+    kin_fresh_ = true;
     growth_since_build_ = max_dr;
     return {max_d2, max_dr};
 }

@@ -65,12 +65,8 @@ struct Particles {
     std::vector<std::int64_t> id;
     // Index among the materials in use (Simulation::case_material gives the case's index).
     std::vector<std::int32_t> material;
-    std::vector<Vec3> x, v, w;  // position [m], velocity [m/s], angular velocity [rad/s]
-    std::vector<Vec3> f, t;     // force [N], torque [N m] of the last evaluation
-    // Velocities the contact dashpots see at the force evaluation: v(n+1/2) + dt/2 a(n), a
-    // prediction of v(n+1) that is second order (the half-step velocity alone is only first order,
-    // which makes the restitution of damped impacts depend on dt).
-    std::vector<Vec3> v_contact, w_contact;
+    std::vector<Vec3> x, v, w;        // position [m], velocity [m/s], angular velocity [rad/s]
+    std::vector<Vec3> f, t;           // force [N], torque [N m] of the last evaluation
     std::vector<double> radius;       // current radius [m]
     std::vector<double> radius0;      // radius at the material's reference temperature [m]
     std::vector<double> mass;         // physical mass [kg] (constant)
@@ -164,6 +160,9 @@ class Simulation {
 
     const Case& config() const { return case_; }
     const Particles& particles() const { return p_; }
+    // The velocities the contact dashpots see at the force evaluation (kin_), of particle i.
+    Vec3 contact_velocity(std::size_t i) const { return kin_[i].velocity(); }
+    Vec3 contact_angular_velocity(std::size_t i) const { return kin_[i].angular_velocity(); }
     // The pair list, with its transpose (made on the first call after a neighbour build).
     const PairList& pairs() const;
     const PairContacts& pair_contacts() const { return pc_; }
@@ -324,9 +323,6 @@ class Simulation {
     // Largest growth of a radius since the last neighbour build [m].
     double max_radius_growth() const;
     void rebuild();
-    // Copies the velocities at the contact time from kin_ into the particle arrays if they are
-    // only there.
-    void sync_contact_velocities();
     // Forces and torques of the current state; with `kick` also the second half kick
     // v += half_dt F/m, and then returns 0, or NaN when a velocity is not finite.
     double compute_forces(bool kick = false, double half_dt = 0.0, bool keep_pair_forces = true);
@@ -376,16 +372,21 @@ class Simulation {
         std::vector<std::int64_t> i64;
         std::vector<std::int32_t> i32;
         std::vector<Vec3> vec3, vec3_rows;
+        std::vector<KinematicRow> rows;
         std::vector<double> real, real_rows;
         std::vector<std::uint8_t> byte_rows;
     } reorder_;
     // Largest radius growth since the last build [m]; < 0: to be measured (after a restore).
     double growth_since_build_ = -1.0;
     std::vector<PairTorques> pair_torques_;  // by pair: the torques of its last force evaluation
-    std::vector<KinematicRow> kin_;          // per particle: what the vector sweep reads of it
-    bool kin_fresh_ = false;                 // kin_ holds the particles as they are now (advance)
-    // Particles::v_contact and w_contact are stale: kin_ holds the values (advance, for the sweep).
-    bool contact_velocities_in_rows_ = false;
+    // Per particle, what a contact reads of it (KinematicRow): position, radius, 1/mass and the
+    // velocities the contact dashpots see at the force evaluation, v(n+1/2) + dt/2 a(n), a
+    // prediction of v(n+1) that is second order (the half-step velocity alone is only first
+    // order, which makes the restitution of damped impacts depend on dt). The rows alone hold
+    // those velocities; their position, radius and 1/mass are copies of Particles', current
+    // while kin_fresh_ (the drift writes them; the force pass copies them again otherwise).
+    std::vector<KinematicRow> kin_;
+    bool kin_fresh_ = false;
     WallContacts wc_;
     double skin_ = 0.0, max_radius0_ = 0.0, mass_scaling_ = 1.0, mass_scaling_min_ = 1.0;
     double auto_target_step_ = 0.0;  // [s], the step "auto" mass scaling aims at
