@@ -16,9 +16,8 @@
 
 #include "sinterdem/core/error.hpp"
 #include "sinterdem/core/interrupt.hpp"
-#include "sinterdem/driver/plausibility.hpp"
+#include "sinterdem/driver/case_check.hpp"
 #include "sinterdem/driver/run.hpp"
-#include "sinterdem/engine/simulation.hpp"
 #include "sinterdem/generate/specimen.hpp"
 #include "sinterdem/io/case_reader.hpp"
 #include "sinterdem/io/case_schema.hpp"
@@ -41,20 +40,11 @@ int run_command(const std::string& case_path, const Overrides& overrides, const 
 
 int check_command(const std::string& case_path, const Overrides& overrides) {
     const sdem::Case c = sdem::read_case(case_path, overrides);
-    fmt::print("{}", sdem::case_to_toml(c));
-    // The automatic step needs the particles (a generated specimen has none yet).
-    std::optional<double> dt = c.simulation.time_step;
-    if (!dt && !c.particles.records.empty()) {
-        try {
-            dt = sdem::Simulation(c).critical_time_step();
-        } catch (const std::exception&) {
-            // The run itself reports what the engine cannot set up.
-        }
-    }
-    for (const std::string& w : sdem::plausibility_warnings(c, dt))
-        fmt::print(stderr, "sinterdem: WARNING: {}\n", w);
+    const sdem::CaseCheck r = sdem::check_case(c);
+    fmt::print("{}", r.resolved_toml);
+    for (const std::string& w : r.warnings) fmt::print(stderr, "sinterdem: WARNING: {}\n", w);
     fmt::print(stderr, "{}: valid case ({} materials, {} particles, {} walls, {} stages)\n", case_path,
-               c.materials.size(), c.particles.records.size(), c.walls.size(), c.stages.size());
+               r.materials, r.particles, r.walls, r.stages);
     return sdem::kExitOk;
 }
 
