@@ -89,6 +89,13 @@ target_compile_definitions(sinterdem_lib PUBLIC SINTERDEM_VERSION="${PROJECT_VER
 add_executable(sinterdem app/main.cpp)
 target_link_libraries(sinterdem PRIVATE sinterdem_lib CLI11::CLI11 sinterdem_warnings)
 
+include(GNUInstallDirs)
+add_subdirectory(python)
+# The report finds its package (sinterdem.report) beside the binary: in build/python, or installed
+# under <prefix>/SINTERDEM_PYTHON_INSTALL_DIR (study/report_tool.cpp).
+set_source_files_properties(src/sinterdem/study/report_tool.cpp PROPERTIES
+  COMPILE_DEFINITIONS "SINTERDEM_PYTHON_INSTALL_DIR=\"${SINTERDEM_PYTHON_INSTALL_DIR}\"")
+
 if(SINTERDEM_TESTS)
   enable_testing()
   add_subdirectory(tests)
@@ -103,10 +110,6 @@ if(SINTERDEM_BENCH)
   endif()
 endif()
 
-# `cmake --install`: the binary, and the report script where the binary looks for it
-# (<prefix>/share/sinterdem/report.py next to <prefix>/bin/sinterdem), with the package it imports.
-include(GNUInstallDirs)
+# `cmake --install`: the binary, and the Python package (python/CMakeLists.txt) with the report
+# the binary runs.
 install(TARGETS sinterdem RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
-install(PROGRAMS tools/report/report.py DESTINATION ${CMAKE_INSTALL_DATADIR}/sinterdem)
-install(DIRECTORY tools/report/sinterdem_report DESTINATION ${CMAKE_INSTALL_DATADIR}/sinterdem
-        FILES_MATCHING PATTERN "*.py" PATTERN "*.toml" PATTERN "__pycache__" EXCLUDE)

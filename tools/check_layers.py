@@ -1,8 +1,8 @@
 #!/usr/bin/python3
-"""Fails when the folders of src/sinterdem/ (and app/) include each other in a cycle.
+"""Fails when the folders of src/sinterdem/ (and app/, python/) include each other in a cycle.
 
 Every `#include "sinterdem/<folder>/..."` in a file of src/sinterdem/<from>/ (or app/, folder
-"app") is an edge from -> folder. The folders must form a directed acyclic graph, so that they
+"app"; python/src/, folder "python") is an edge from -> folder. The folders must form a directed acyclic graph, so that they
 stack in layers (docs/design.md, "Layers"). On a cycle the script prints it, with one include
 that makes each of its edges, and exits 1; otherwise it prints the layers it found and exits 0.
 
@@ -19,7 +19,7 @@ SOURCES = (".hpp", ".cpp", ".inc", ".h")
 def edges(root):
     """{(from, to): "file:line" of one include making it}, for from != to."""
     found = {}
-    places = [(root / "src" / "sinterdem", None), (root / "app", "app")]
+    places = [(root / "src" / "sinterdem", None), (root / "app", "app"), (root / "python" / "src", "python")]
     for base, fixed in places:
         if not base.is_dir():
             continue

@@ -3,6 +3,7 @@
 # Only apt packages; nothing is downloaded from anywhere else.
 SINTERDEM_PACKAGES=(cmake ninja-build g++ libomp-dev libtomlplusplus-dev libfmt-dev libcli11-dev
   nlohmann-json3-dev libgtest-dev libgmock-dev libbenchmark-dev python3-matplotlib python3-numpy libnlopt-cxx-dev
+  pybind11-dev python3-dev python3-pytest python3-pyflakes
   clang-format git)
 # Only for tools/fuzz.sh (CI), passed to sinterdem_install_missing there: the main job does not
 # need clang. libclang-rt-dev holds libFuzzer and clang's sanitizer runtimes (only recommended

@@ -371,13 +371,13 @@ TEST_F(ReportCli, PercentilesNeckPopulationsAndViscousPoissonRatioOnAConstructed
     EXPECT_TRUE(is_png(run / "plots" / "viscous_poisson_ratio.png"));
 }
 
-// The continuum formulas of the report (tools/report/sinterdem_report/viscous.py) against the constitutive
+// The continuum formulas of the report (python/sinterdem/report/viscous.py) against the constitutive
 // law they come from, evaluated here independently: a linear viscous body with shear viscosity G = eta0 phi
 // and bulk viscosity K = 2 eta0 psi (Skorohod / Olevsky), rate = s / (2 G) + sigma_m / (3 K) I.
 TEST(ReportFormulas, ViscousPoissonRatioFollowsTheConstitutiveLaw) {
     if (std::system("/usr/bin/python3 -E -c 'import math' >/dev/null 2>&1") != 0)
         GTEST_SKIP() << "no /usr/bin/python3";
-    const std::string script = std::string(SINTERDEM_SOURCE_DIR) + "/tools/report";
+    const std::string script = std::string(SINTERDEM_SOURCE_DIR) + "/python";
     const double densities[] = {0.4, 0.5, 0.63, 0.8, 0.93, 0.99};
     for (double rho : densities) {
         const double theta = 1.0 - rho, phi = rho * rho, psi = 2.0 / 3.0 * rho * rho * rho / theta;
@@ -395,7 +395,7 @@ TEST(ReportFormulas, ViscousPoissonRatioFollowsTheConstitutiveLaw) {
         const double b = lateral(0.0), a = lateral(1.0) - b, sr = -b / a;
         std::ostringstream code;
         code << std::setprecision(17)
-             << "import sys; sys.path.insert(0, sys.argv[1]); from sinterdem_report import viscous as r; "
+             << "import sys; sys.path.insert(0, sys.argv[1]); from sinterdem.report import viscous as r; "
              << "print(repr(r.skorohod_olevsky_viscous_poisson(" << rho << ")), "
              << "repr(r.viscous_poisson_from_die(" << sr << ", -1.0)), "
              << "repr(r.die_ratio(r.skorohod_olevsky_viscous_poisson(" << rho << "))), "

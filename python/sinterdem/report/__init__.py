@@ -11,10 +11,11 @@ Modules, each usable on its own:
 - elastic_bounds, viscous: closed-form composite and continuum formulas (standard library only);
 - studies: comparisons of a run with one published study, its numbers in a data file beside it
   (studies/nosewicz2020.py and .toml: the seed paper's Tables 2-4 and findings);
-- run_report, sweep, calibration: the three commands of tools/report/report.py.
+- run_report, sweep, calibration: the three commands of __main__.py (`sinterdem report`, the
+  plots of `sinterdem sweep` and `sinterdem calibrate`).
 
 Only the standard library, numpy and matplotlib (Debian's python3-matplotlib) are needed; nothing
-here imports the C++ build.
+here needs the C++ extension of the package.
 """
 
 import sys
@@ -28,3 +29,36 @@ class BadInput(Exception):
 
 def warn(message):
     sys.stderr.write(f"{PROG}: {message}\n")
+
+
+def plot_density(results, ax=None, temperature=True):
+    """Relative density (and temperature) against time of RESULTS (a sinterdem.Results or a run
+    folder) on the matplotlib Axes AX (default: a new figure's); returns the Axes."""
+    from .notebook import plot_density as f
+
+    return f(results, ax=ax, temperature=temperature)
+
+
+def plot_macro_stress(results, direction="zz", ax=None):
+    """Total, sintering and viscoelastic macro stress of DIRECTION ("xx", "yy", "zz") against time."""
+    from .notebook import plot_macro_stress as f
+
+    return f(results, direction=direction, ax=ax)
+
+
+def plot_hydrostatic(results, stage, ax=None):
+    """Histograms of the particle hydrostatic stress per phase at the end of STAGE."""
+    from .notebook import plot_hydrostatic as f
+
+    return f(results, stage, ax=ax)
+
+
+def make_report(results):
+    """What `sinterdem report DIR` writes: DIR/report.md and DIR/plots/*.png (matplotlib's Agg
+    backend). RESULTS: a sinterdem.Results or a run folder. Takes no lock on the folder, unlike
+    the command: do not call it while a run writes there."""
+    import os
+
+    from . import run_report
+
+    run_report.make_report(os.fspath(getattr(results, "dir", results)))

@@ -1,22 +1,25 @@
 #!/usr/bin/python3
 """Plots and report.md of a sinterdem run folder, and the plots of a sweep.
 
-    report.py run DIR     DIR/report.md and DIR/plots/*.png (finished or partial run)
-    report.py sweep DIR   DIR/plots/sweep_*.png from DIR/sweep.csv
-    report.py calibration DIR   DIR/plots/calibration_*.png from DIR/calibration.json and .csv
+    python3 -m sinterdem.report run DIR     DIR/report.md and DIR/plots/*.png (finished or partial run)
+    python3 -m sinterdem.report sweep DIR   DIR/plots/sweep_*.png from DIR/sweep.csv
+    python3 -m sinterdem.report calibration DIR   DIR/plots/calibration_*.png from DIR/calibration.json and .csv
 
-`sinterdem report DIR` and `sinterdem sweep` run this with /usr/bin/python3. It needs only the
-standard library, numpy and matplotlib (Debian: python3-matplotlib). Exit codes: 0 done,
-1 missing tooling or failure, 2 bad input. Every file is written under a temporary name and
-renamed, and nothing that this script did not write is ever removed. The work is done by the
-package sinterdem_report beside this file.
+`sinterdem report DIR` and `sinterdem sweep` run this file by its path with /usr/bin/python3 -E
+(then the folder holding the package sinterdem goes first on sys.path, in place of this file's
+own folder). It needs only the standard library, numpy and matplotlib (Debian:
+python3-matplotlib). Exit codes: 0 done, 1 missing tooling or failure, 2 bad input. Every file is
+written under a temporary name and renamed, and nothing that this script did not write is ever
+removed. The work is done by the package sinterdem.report that holds this file.
 """
 
 import os
 import sys
 
-sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from sinterdem_report import PROG, BadInput  # noqa: E402
+if not __package__:
+    # Run by its path: import the package around this file, not modules of its folder by name.
+    sys.path[0] = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+from sinterdem.report import PROG, BadInput  # noqa: E402
 
 
 def fail(message, code):
@@ -27,7 +30,9 @@ def fail(message, code):
 def check_plotting():
     """numpy and matplotlib, or exit 1 naming the Debian package."""
     try:
-        import numpy  # noqa: F401
+        import importlib
+
+        importlib.import_module("numpy")
         import matplotlib
 
         matplotlib.use("Agg")
@@ -41,7 +46,7 @@ def check_plotting():
 
 
 def main(argv):
-    usage = "usage: report.py run DIR | report.py sweep DIR | report.py calibration DIR"
+    usage = "usage: python3 -m sinterdem.report run DIR | sweep DIR | calibration DIR"
     if len(argv) != 3 or argv[1] not in ("run", "sweep", "calibration"):
         fail(usage, 2)
     folder = argv[2]
@@ -49,21 +54,21 @@ def main(argv):
         fail(f"{folder} is not a folder", 2)
     try:
         if argv[1] == "run":
-            from sinterdem_report.files import refuse_foreign_report
+            from sinterdem.report.files import refuse_foreign_report
 
             refuse_foreign_report(folder)  # before the plotting tools are looked for, as a bad folder is exit 2
             check_plotting()
-            from sinterdem_report import run_report
+            from sinterdem.report import run_report
 
             run_report.make_report(folder)
         else:
             check_plotting()
             if argv[1] == "calibration":
-                from sinterdem_report import calibration
+                from sinterdem.report import calibration
 
                 calibration.make_calibration_plots(folder)
             else:
-                from sinterdem_report import sweep
+                from sinterdem.report import sweep
 
                 sweep.make_sweep_plots(folder)
     except BadInput as e:

@@ -6,33 +6,17 @@ import numpy as np
 
 from . import plots as draw
 from .figure import plt
+from .notebook import MPA, draw_density_temperature, draw_macro_stress, phase_color
 from .rundir import column, safe_name, stats
 
 MAX_SCATTER = 20000  # particles drawn in a 3D view; more are subsampled
-PHASE_COLORS = ["tab:blue", "tab:orange", "tab:green", "tab:red", "tab:purple", "tab:brown"]
-MPA = 1e-6
-
-
-def phase_color(run, material):
-    """The same colour for a material in every figure."""
-    k = run.materials.index(material) if material in run.materials else len(run.materials)
-    return PHASE_COLORS[k % len(PHASE_COLORS)]
 
 
 def density_temperature(run, plots):
     if not (run.has("time") and run.has("relative_density")) or len(run.rows) == 0:
         return "no rows with time and relative_density in history.csv"
-    f, unit = draw.time_scale(float(np.nanmax(run.time)) if len(run.time) else 1.0)
     fig, ax = plt.subplots(figsize=(8, 4.5))
-    draw.shade_stages(ax, run.stages, f)
-    ax.plot(run.time * f, column(run.rows, "relative_density"), color="tab:blue", lw=1.6, label="relative density")
-    ax.set_xlabel(f"time [{unit}]")
-    ax.set_ylabel("relative density [-]", color="tab:blue")
-    if run.has("temperature"):
-        ax2 = ax.twinx()
-        ax2.plot(run.time * f, column(run.rows, "temperature"), color="tab:red", lw=1.2, ls="--", label="temperature")
-        ax2.set_ylabel("temperature [K]", color="tab:red")
-    ax.set_title("Relative density and temperature")
+    draw_density_temperature(ax, run)
     fig.tight_layout()
     plots.save(fig, "density_temperature.png", "relative density and temperature against time (cf. paper Fig. 6)")
     return None
@@ -46,12 +30,7 @@ def macro_stress(run, plots):
     xlabel = f"time [{unit}]"
     for d in ("xx", "yy", "zz"):
         fig, ax = plt.subplots(figsize=(8, 4.5))
-        draw.shade_stages(ax, run.stages, f)
-        curves = [(column(run.rows, col) * MPA, name, style)
-                  for name, col, style in (("total", f"s{d}", "-"), ("sintering", f"s{d}_sint", "--"),
-                                           ("viscoelastic", f"s{d}_ve", ":")) if run.has(col)]
-        draw.time_lines(ax, t, curves, f"macroscopic stress $\\sigma_{{{d}}}$ [MPa]",
-                        f"Macroscopic stress, {d} (tension positive)", xlabel)
+        draw_macro_stress(ax, run, d)
         fig.tight_layout()
         plots.save(fig, f"macro_stress_{d}.png",
                    f"total, sintering and viscoelastic macro stress {d} against time (cf. paper Fig. 10)")

@@ -24,7 +24,8 @@ namespace fs = std::filesystem;
 namespace {
 
 constexpr const char* kPython = "/usr/bin/python3";
-constexpr const char* kScript = "report.py";
+// The report's command line inside the package, below a folder that holds the package sinterdem.
+constexpr const char* kScript = "sinterdem/report/__main__.py";
 
 fs::path executable_dir() {
     std::error_code ec;
@@ -38,12 +39,13 @@ fs::path find_report_script() {
     std::vector<fs::path> candidates;
     if (const char* env = std::getenv("SINTERDEM_REPORT_SCRIPT"); env && *env) candidates.emplace_back(env);
     if (const fs::path dir = executable_dir(); !dir.empty()) {
-        candidates.push_back(dir / ".." / "share" / "sinterdem" / kScript);  // installed
-        candidates.push_back(dir / ".." / "tools" / "report" /
-                             kScript);  // build folder inside the source tree
+        candidates.push_back(dir / "python" / kScript);  // the build folder's package (python/CMakeLists.txt)
+#ifdef SINTERDEM_PYTHON_INSTALL_DIR
+        candidates.push_back(dir / ".." / SINTERDEM_PYTHON_INSTALL_DIR / kScript);  // installed
+#endif
     }
 #ifdef SINTERDEM_SOURCE_DIR
-    candidates.push_back(fs::path(SINTERDEM_SOURCE_DIR) / "tools" / "report" / kScript);
+    candidates.push_back(fs::path(SINTERDEM_SOURCE_DIR) / "python" / kScript);
 #endif
     std::string looked;
     for (const fs::path& c : candidates) {

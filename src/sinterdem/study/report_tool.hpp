@@ -1,6 +1,7 @@
-// `sinterdem report DIR` and the plots of `sinterdem sweep`: both are made by the Python script
-// tools/report/report.py, run with the system interpreter (/usr/bin/python3 with Debian's
-// python3-matplotlib), so that plotting needs no Python packages beyond the distribution's.
+// `sinterdem report DIR` and the plots of `sinterdem sweep`: both are made by the report of the
+// Python package (python/sinterdem/report/, its command line __main__.py), run with the system
+// interpreter (/usr/bin/python3 with Debian's python3-matplotlib), so that plotting needs no
+// Python packages beyond the distribution's.
 #pragma once
 
 #include <filesystem>
@@ -9,9 +10,10 @@
 
 namespace sdem {
 
-// The report script: $SINTERDEM_REPORT_SCRIPT if set, else the installed copy
-// (<prefix>/share/sinterdem/report.py next to <prefix>/bin/sinterdem), else the one of the
-// source tree. Throws std::runtime_error (exit 1) naming the places looked at.
+// The report script sinterdem/report/__main__.py: $SINTERDEM_REPORT_SCRIPT if set, else the
+// package beside the binary (build/python/ for build/sinterdem), else the installed one
+// (<prefix>/lib/python3.../dist-packages next to <prefix>/bin/sinterdem), else the source tree's.
+// Throws std::runtime_error (exit 1) naming the places looked at.
 std::filesystem::path find_report_script();
 
 // Runs the script with ARGS under /usr/bin/python3 ($SINTERDEM_PYTHON overrides it) and returns
