@@ -53,3 +53,19 @@ if(SINTERDEM_CLANG_FORMAT AND SINTERDEM_GIT AND EXISTS ${PROJECT_SOURCE_DIR}/.gi
     COMMAND bash ${PROJECT_SOURCE_DIR}/tools/check_format.sh ${PROJECT_SOURCE_DIR})
   set_tests_properties(Build.SourcesMatchClangFormat PROPERTIES LABELS unit)
 endif()
+
+# The Python package (python/, docs/python.md): its tests with Debian's /usr/bin/python3 and
+# pytest, skipped without pytest or pybind11 (tests/support/python_tests.sh).
+if(SINTERDEM_PYTHON3)
+  add_test(NAME Python.Package
+    COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/support/python_tests.sh ${SINTERDEM_PYTHON3} ${PROJECT_BINARY_DIR}
+      ${PROJECT_SOURCE_DIR} $<TARGET_FILE:sinterdem>)
+  set_tests_properties(Python.Package PROPERTIES LABELS python SKIP_RETURN_CODE 77 TIMEOUT 300)
+endif()
+# The Python code (the package, its tests, the examples) passes pyflakes (Debian: python3-pyflakes).
+if(SINTERDEM_PYTHON3)
+  add_test(NAME Python.Pyflakes
+    COMMAND sh -c "\"$0\" -c 'import pyflakes' 2>/dev/null || { echo 'skipped: no pyflakes (Debian: python3-pyflakes)'; exit 77; }; exec \"$0\" -m pyflakes \"$1/python\" \"$1/examples/python\""
+      ${SINTERDEM_PYTHON3} ${PROJECT_SOURCE_DIR})
+  set_tests_properties(Python.Pyflakes PROPERTIES LABELS python SKIP_RETURN_CODE 77)
+endif()
