@@ -10,8 +10,10 @@
 #include <fstream>
 #include <string>
 
+#include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
+#include "sinterdem/contact/pair_parameters.hpp"
 #include "sinterdem/core/constants.hpp"
 #include "sinterdem/driver/guards.hpp"
 #include "sinterdem/engine/simulation.hpp"
@@ -221,6 +223,41 @@ TEST(DampedStep, GivenStepAboveTheDampedBoundIsRefused) {
     const auto a =
         cmd::sinterdem("run " + (dir / "case.toml").string() + " --out " + (dir / "auto").string());
     EXPECT_EQ(a.code, 0) << a.output;
+}
+
+// A given step is refused only above the stability limit of the contact network (the damped
+// critical step of its largest mode), and kept with a warning between that and the damped
+// Gershgorin bound: a frictionless sphere on a floor has the one mode omega^2 = k/m,
+// gamma = 2 zeta omega (k = 2 E* sqrt(r u)), while the bound takes 2 (k_n + k_t)/m.
+TEST(DampedStep, GivenStepIsRefusedOnlyAboveTheNetworksLimit) {
+    support::TestDir dir("plaus");
+    { std::ofstream(dir / "p.csv") << "id,material,x,y,z,radius\n1,m,0,0,0.999e-3,1e-3\n"; }
+    const std::string head =
+        "[simulation]\ntime_step = \"auto\"\n" + casetext::material("m", "7800.0", "2e11", "0.3") +
+        casetext::interaction("m", "m", "0.0", "damping_ratio = 0.3") + casetext::particle_file("p.csv") +
+        casetext::floor_plane("m") + "[[stage]]\nname = \"rest\"\nduration = 1e-4\n";
+    std::ofstream(dir / "case.toml") << head;
+    const double m = 7800.0 * 4.0 / 3.0 * sdem::kPi * 1e-9;
+    const double k = 2.0 * sdem::effective_young_modulus(2e11, 0.3, 2e11, 0.3) * std::sqrt(1e-3 * 1e-6);
+    const double critical = sdem::damped_critical_step(k / m, 2.0 * 0.3 * std::sqrt(k / m));
+    const sdem::Simulation sim(sdem::read_case((dir / "case.toml").string()));
+    ASSERT_LT(sim.time_step_bounds().stability, 0.95 * critical);
+    const auto run = [&](double f, const std::string& out) {
+        return cmd::sinterdem("run " + (dir / "case.toml").string() + " --out " + (dir / out).string() +
+                              " --set simulation.time_step=" + fmt::format("{:.17g}", f * critical));
+    };
+    const auto above = run(1.05, "above");
+    EXPECT_EQ(above.code, 1) << above.output;
+    EXPECT_NE(above.output.find("key 'simulation.time_step': the time step"), std::string::npos)
+        << above.output;
+    EXPECT_NE(above.output.find(
+                  fmt::format("exceeds the stability limit {:.6g} s of the contact network", critical)),
+              std::string::npos)
+        << above.output;
+    const auto below = run(0.95, "below");
+    EXPECT_EQ(below.code, 0) << below.output;
+    EXPECT_NE(below.output.find("exceeds the damped Gershgorin bound"), std::string::npos) << below.output;
+    EXPECT_EQ(below.output.find("WARNING"), below.output.rfind("WARNING")) << below.output;
 }
 
 }  // namespace

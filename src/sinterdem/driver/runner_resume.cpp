@@ -11,7 +11,7 @@ void Runner::save_checkpoint(std::size_t stage, bool finished) {
     last_checkpoint_ = Clock::now();
     // A state whose step already exceeds the stability limit is on its way to blowing up:
     // keep the previous checkpoint.
-    if (dt_ > sim_.time_step_bounds().stability) return;
+    if (step_beyond_limit()) return;
     // An implausible state is a failure, never a checkpoint (checkpoints fall due by the wall
     // clock, so what they see does not go into the summary).
     check_plausibility(false);

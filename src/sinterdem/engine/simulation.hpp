@@ -18,6 +18,7 @@
 
 #include <cmath>
 #include <cstdint>
+#include <limits>
 #include <span>
 #include <string>
 #include <string_view>
@@ -59,6 +60,9 @@ inline double damped_step_ratio(double zeta) {
 // contact, whose critical step goes as 1 / gamma ~ 1 / sqrt(k)); below a damping ratio of about
 // 0.5 the undamped bound times time_step_safety (0.2) is the smaller (docs/design.md).
 inline constexpr double kDampedStepFraction = 0.5;
+
+// Power iterations of Simulation::network_stability (docs/design.md, "Time step").
+inline constexpr int kNetworkIterations = 30;
 
 // Per-particle data, one array per property (index = current storage order, not the id).
 struct Particles {
@@ -255,6 +259,25 @@ class Simulation {
     };
     TimeStepBounds time_step_bounds() const;
 
+    // Whether the contact network, linearised, is surely unstable at the step h, and the step it
+    // certifies (docs/design.md, "Time step"). K is the stiffness matrix of every touching
+    // contact's normal and tangential springs (pairs and walls, on translations and rotations;
+    // frictionless contacts have no tangential spring), C that of their dashpots, M the scaled
+    // masses and inertias. `iterations` steps of the power iteration on
+    // B = h^2 M^-1/2 K M^-1/2 + 4 h M^-1/2 C M^-1/2 from a fixed start vector drawn from the
+    // particle ids, every sum in a fixed order. For each unit iterate x, omega2 = x^T M^-1/2 K
+    // M^-1/2 x <= omega_max^2 and gamma = x^T M^-1/2 C M^-1/2 x; a step above
+    // damped_critical_step(omega2, gamma) makes h^2 K + 4 h C - 4 M indefinite, so the scheme has
+    // a real root z < -1 and grows. The iterate with the smallest such step is returned:
+    // `critical_step` (+inf without contacts), its `omega2` and `gamma`, and the id of the
+    // particle that carries the largest share of it (`particle`, -1 without contacts).
+    struct NetworkStability {
+        double omega2 = 0.0, gamma = 0.0;
+        double critical_step = std::numeric_limits<double>::infinity();
+        std::int64_t particle = -1;
+    };
+    NetworkStability network_stability(double step, int iterations = kNetworkIterations) const;
+
     // Diagnostics.
     double kinetic_energy() const;  // with the scaled masses the dynamics uses [J]
     // Kinetic energy of the motion that is not the mean (affine) flow of the packing: velocities
@@ -318,6 +341,15 @@ class Simulation {
     void choose_mass_scaling();
     double rayleigh_mass_scale(std::size_t i) const;
     void note_mass_scaling_range();
+    // Tangent stiffnesses of one touching contact [N/m]; for a pair also its branch vector
+    // d = x_j + shift - x_i [m] and |d|.
+    struct ContactSprings {
+        double normal = 0.0, tangential = 0.0;
+        Vec3 branch{};
+        double dist = 0.0;
+    };
+    ContactSprings pair_springs(std::size_t i, std::uint32_t k) const;
+    ContactSprings wall_springs(std::size_t i, std::size_t wl) const;
     void contact_stiffness_sums(std::vector<double>& kn, std::vector<double>& kt,
                                 std::vector<double>* zeta = nullptr) const;
     // Largest growth of a radius since the last neighbour build [m].

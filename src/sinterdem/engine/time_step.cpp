@@ -16,6 +16,7 @@
 #include <fmt/format.h>
 
 #include "sinterdem/contact/frictional_batch.hpp"
+#include "sinterdem/contact/geometry.hpp"
 #include "sinterdem/contact/hertz_mindlin.hpp"
 #include "sinterdem/contact/restitution.hpp"
 #include "sinterdem/contact/sintering.hpp"
@@ -26,6 +27,44 @@
 #include "sinterdem/engine/local_damping.hpp"
 
 namespace sdem {
+
+// The springs of touching pair K of particle I, with the branch vector d = x_j + shift - x_i
+// and |d|. The springs of a neck or a bond act on u - u_v (in tension too), those of its elastic
+// model (disc or Hertz); a frictional contact is Hertz on u with Mindlin's spring.
+Simulation::ContactSprings Simulation::pair_springs(std::size_t i, std::uint32_t k) const {
+    const std::uint32_t j = pairs_.partner[k];
+    ContactSprings s;
+    s.branch = p_.x[j] + shifts_[pairs_.image[k]] - p_.x[i];
+    s.dist = norm(s.branch);
+    const double u = p_.radius[i] + p_.radius[j] - s.dist;
+    const double r_star = p_.radius[i] * p_.radius[j] / (p_.radius[i] + p_.radius[j]);
+    const PairParameters& pp = pair_params_[std::size_t(p_.material[i]) * nm_ + p_.material[j]];
+    const bool bonded = pc_.state[k] != kFrictional;
+    const double rsum = p_.radius[i] + p_.radius[j];
+    if (bonded) {
+        const NeckElasticity model =
+            sintering_[std::size_t(p_.material[i]) * nm_ + p_.material[j]]->neck_elasticity;
+        const double neck = pc_.neck_radius[k] * rsum, x = u - pc_.viscous_overlap[k] * rsum;
+        s.normal = neck_normal_spring(model, pp.e_star, r_star, neck, x).stiffness;
+        s.tangential = neck_tangential_stiffness(model, pp.g_star, r_star, neck, x);
+    } else {
+        const double ue = std::max(u, 0.0);
+        s.normal = hertz_stiffness(pp.e_star, r_star, ue);
+        s.tangential = 8.0 * pp.g_star * std::sqrt(r_star * ue);
+    }
+    return s;
+}
+
+// The springs of touching wall contact C = I * walls + WL: Hertz and Mindlin on the sphere's radius.
+Simulation::ContactSprings Simulation::wall_springs(std::size_t i, std::size_t wl) const {
+    const std::size_t c = i * walls_.size() + wl;
+    const double u = std::max(p_.radius[i] - wc_.lever[c], 0.0);
+    const PairParameters& pp = wall_params_[std::size_t(p_.material[i]) * walls_.size() + wl];
+    ContactSprings s;
+    s.normal = hertz_stiffness(pp.e_star, p_.radius[i], u);
+    s.tangential = 8.0 * pp.g_star * std::sqrt(p_.radius[i] * u);
+    return s;
+}
 
 // Normal and tangential stiffness of every particle's contacts, summed per particle [N/m], and
 // with ZETA (not null) the largest damping ratio among each particle's contacts (0 without
@@ -43,45 +82,25 @@ void Simulation::contact_stiffness_sums(std::vector<double>& kn, std::vector<dou
         for (std::uint32_t k = pairs_.begin[i]; k < pairs_.begin[i + 1]; ++k) {
             if (!pc_.touching[k]) continue;
             const std::uint32_t j = pairs_.partner[k];
-            const double dist = norm(p_.x[j] + shifts_[pairs_.image[k]] - p_.x[i]);
-            const double u = p_.radius[i] + p_.radius[j] - dist;
-            const double r_star = p_.radius[i] * p_.radius[j] / (p_.radius[i] + p_.radius[j]);
-            const PairParameters& pp = pair_params_[std::size_t(p_.material[i]) * nm_ + p_.material[j]];
-            // The springs of a neck or a bond act on u - u_v (in tension too), those of its elastic
-            // model (disc or Hertz); a frictional contact is Hertz on u with Mindlin's spring.
-            const bool bonded = pc_.state[k] != kFrictional;
-            const double rsum = p_.radius[i] + p_.radius[j];
-            double a = 0.0, b = 0.0;
-            if (bonded) {
-                const NeckElasticity model =
-                    sintering_[std::size_t(p_.material[i]) * nm_ + p_.material[j]]->neck_elasticity;
-                const double neck = pc_.neck_radius[k] * rsum, x = u - pc_.viscous_overlap[k] * rsum;
-                a = neck_normal_spring(model, pp.e_star, r_star, neck, x).stiffness;
-                b = neck_tangential_stiffness(model, pp.g_star, r_star, neck, x);
-            } else {
-                const double ue = std::max(u, 0.0);
-                a = hertz_stiffness(pp.e_star, r_star, ue);
-                b = 8.0 * pp.g_star * std::sqrt(r_star * ue);
-            }
-            kn[i] += a;
-            kn[j] += a;
-            kt[i] += b;
-            kt[j] += b;
+            const ContactSprings s = pair_springs(i, k);
+            kn[i] += s.normal;
+            kn[j] += s.normal;
+            kt[i] += s.tangential;
+            kt[j] += s.tangential;
             if (zeta) {
+                const PairParameters& pp = pair_params_[std::size_t(p_.material[i]) * nm_ + p_.material[j]];
                 (*zeta)[i] = std::max((*zeta)[i], pp.damping_ratio);
                 (*zeta)[j] = std::max((*zeta)[j], pp.damping_ratio);
             }
         }
         for (std::size_t wl = 0; wl < nw; ++wl) {
-            const std::size_t c = i * nw + wl;
-            if (!wc_.touching[c]) continue;
-            const double u = std::max(p_.radius[i] - wc_.lever[c], 0.0);
-            const PairParameters& pp = wall_params_[std::size_t(p_.material[i]) * nw + wl];
-            const double a = hertz_stiffness(pp.e_star, p_.radius[i], u);
-            const double b = 8.0 * pp.g_star * std::sqrt(p_.radius[i] * u);
-            kn[i] += a;
-            kt[i] += b;
-            if (zeta) (*zeta)[i] = std::max((*zeta)[i], pp.damping_ratio);
+            if (!wc_.touching[i * nw + wl]) continue;
+            const ContactSprings s = wall_springs(i, wl);
+            kn[i] += s.normal;
+            kt[i] += s.tangential;
+            if (zeta)
+                (*zeta)[i] =
+                    std::max((*zeta)[i], wall_params_[std::size_t(p_.material[i]) * nw + wl].damping_ratio);
         }
     }
 }
@@ -128,6 +147,225 @@ Simulation::TimeStepBounds Simulation::time_step_bounds() const {
     b.undamped = omega2 > 0.0 ? 2.0 / std::sqrt(omega2) : std::numeric_limits<double>::infinity();
     if (stiffest < n) b.particle = p_.id[stiffest];
     return b;
+}
+
+namespace {
+
+// A fixed pseudo-random number in [-1, 1) of a particle id and one of its six coordinates (the
+// finaliser of splitmix64): the start vector of the power iteration, whatever the storage order.
+double start_component(std::int64_t id, unsigned coordinate) {
+    std::uint64_t z = static_cast<std::uint64_t>(id) * 6u + coordinate + 0x9e3779b97f4a7c15ull;
+    z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ull;
+    z = (z ^ (z >> 27)) * 0x94d049bb133111ebull;
+    z ^= z >> 31;
+    return static_cast<double>(z >> 11) * 0x1.0p-52 - 1.0;
+}
+
+// One contact of the network: its unit normal (i -> j, or particle -> wall), the distances of
+// the contact point from the centres, the springs and the dashpots [N/m, N s/m].
+struct NetworkSpring {
+    Vec3 n{};
+    double di = 0.0, dj = 0.0;
+    double kn = 0.0, kt = 0.0, cn = 0.0, ct = 0.0;
+    double bn = 0.0, bt = 0.0;  // h^2 k + 4 h c at the step h
+};
+
+// What a contact's relative displacement DELTA (j relative to i at the contact point) does: the
+// combined spring's force on i, B_c delta = b_n (delta . n) n + b_t delta_t, and the quadratic
+// forms delta^T K_c delta and delta^T C_c delta.
+struct SpringResponse {
+    Vec3 force{};
+    double stiffness = 0.0, damping = 0.0;
+};
+SpringResponse respond(const NetworkSpring& s, const Vec3& delta) {
+    const double dn = dot(delta, s.n);
+    const Vec3 dt = delta - dn * s.n;
+    const double dt2 = norm2(dt);
+    SpringResponse r;
+    r.force = (s.bn * dn) * s.n + s.bt * dt;
+    r.stiffness = s.kn * dn * dn + s.kt * dt2;
+    r.damping = s.cn * dn * dn + s.ct * dt2;
+    return r;
+}
+
+}  // namespace
+
+// Power iteration on B = h^2 S + 4 h D, S = M^-1/2 K M^-1/2 and D = M^-1/2 C M^-1/2 in the
+// mass-scaled coordinates x = (sqrt(m) u, sqrt(I) theta). K and C are the Hessians of the sums
+// over contacts of delta^T K_c delta / 2 and delta^T C_c delta / 2, delta = (u_j - u_i) -
+// (d_i theta_i + d_j theta_j) x n for a pair and -u_i - d_i theta_i x n at a wall (the relative
+// motion the force pass gives the springs and dashpots, contact/geometry.hpp), so B x is minus
+// the generalised forces of the combined springs h^2 K_c + 4 h C_c at the displacement
+// M^-1/2 x, scaled by M^-1/2, and x^T S x, x^T D x are sums of delta^T K_c delta and
+// delta^T C_c delta. The iteration seeks the vector of the largest x^T B x / x^T x (above 4 it
+// proves the step h unstable); every iterate is a certificate of its own. Per iteration one pass over the
+// particles (each the contacts it owns), one over the particles (each adds its contacts in a fixed order) and
+// fixed-order sums.
+Simulation::NetworkStability Simulation::network_stability(double step, int iterations) const {
+    const std::size_t n = p_.size(), nw = walls_.size();
+    NetworkStability out;
+    if (n == 0) return out;
+    // The touching pairs in pair order, with each particle's own range and, transposed, the pairs
+    // in which it is the partner (in increasing order).
+    std::vector<std::uint32_t> own_begin(n + 1, 0), partner_begin(n + 1, 0), pair_of, partner;
+    for (std::size_t i = 0; i < n; ++i) {
+        own_begin[i] = static_cast<std::uint32_t>(pair_of.size());
+        for (std::uint32_t k = pairs_.begin[i]; k < pairs_.begin[i + 1]; ++k) {
+            if (!pc_.touching[k]) continue;
+            pair_of.push_back(k);
+            partner.push_back(pairs_.partner[k]);
+            ++partner_begin[pairs_.partner[k] + 1];
+        }
+    }
+    const std::size_t m = pair_of.size();
+    own_begin[n] = static_cast<std::uint32_t>(m);
+    std::partial_sum(partner_begin.begin(), partner_begin.end(), partner_begin.begin());
+    std::vector<std::uint32_t> as_partner(m), next(partner_begin.begin(), partner_begin.end() - 1);
+    for (std::size_t c = 0; c < m; ++c) as_partner[next[partner[c]]++] = static_cast<std::uint32_t>(c);
+
+    // A frictionless contact's Coulomb cap leaves its tangential spring nothing to carry; the shear
+    // of a sintering neck has no dashpot (its Maxwell element is implicit).
+    const double h2 = step * step, h4 = 4.0 * step;
+    const auto combine = [&](NetworkSpring& s) {
+        s.bn = h2 * s.kn + h4 * s.cn;
+        s.bt = h2 * s.kt + h4 * s.ct;
+    };
+    std::vector<NetworkSpring> springs(m), at_wall(n * nw);
+#pragma omp parallel for schedule(static) if (n >= kParallelMin)
+    for (std::size_t i = 0; i < n; ++i) {
+        for (std::uint32_t c = own_begin[i]; c < own_begin[i + 1]; ++c) {
+            const std::size_t j = partner[c];
+            const std::uint32_t k = pair_of[c];
+            const ContactSprings cs = pair_springs(i, k);
+            const PairParameters& pp = pair_params_[std::size_t(p_.material[i]) * nm_ + p_.material[j]];
+            const double ri = p_.radius[i], rj = p_.radius[j];
+            NetworkSpring& s = springs[c];
+            s.n = (1.0 / cs.dist) * cs.branch;
+            s.di = radical_plane_distance(cs.dist, (ri * ri - rj * rj) / cs.dist);
+            s.dj = cs.dist - s.di;
+            s.kn = cs.normal;
+            s.kt = pc_.state[k] == kFrictional && !(pp.friction > 0.0) ? 0.0 : cs.tangential;
+            const double m_star = 1.0 / (p_.inv_mass[i] + p_.inv_mass[j]);
+            s.cn = 2.0 * pp.damping_ratio * std::sqrt(m_star * s.kn);
+            s.ct = pc_.state[k] == kNeck ? 0.0 : 2.0 * pp.damping_ratio * std::sqrt(m_star * s.kt);
+            combine(s);
+        }
+        for (std::size_t wl = 0; wl < nw; ++wl) {
+            const std::size_t c = i * nw + wl;
+            if (!wc_.touching[c]) continue;
+            const ContactSprings cs = wall_springs(i, wl);
+            const PairParameters& pp = wall_params_[std::size_t(p_.material[i]) * nw + wl];
+            NetworkSpring& s = at_wall[c];
+            s.n = wc_.normal[c];
+            s.di = std::max(wc_.lever[c], 0.0);
+            s.kn = cs.normal;
+            s.kt = pp.friction > 0.0 ? cs.tangential : 0.0;
+            const double m_star = 1.0 / p_.inv_mass[i];
+            s.cn = 2.0 * pp.damping_ratio * std::sqrt(m_star * s.kn);
+            s.ct = 2.0 * pp.damping_ratio * std::sqrt(m_star * s.kt);
+            combine(s);
+        }
+    }
+
+    std::vector<double> sm(n), si(n), energy(n), dissipation(n);
+    std::vector<Vec3> xu(n), xr(n), yu(n), yr(n), force(m);
+    for (std::size_t i = 0; i < n; ++i) {
+        sm[i] = std::sqrt(p_.inv_mass[i]);
+        si[i] = std::sqrt(p_.inv_inertia[i]);
+        const std::int64_t id = p_.id[i];
+        xu[i] = Vec3{start_component(id, 0), start_component(id, 1), start_component(id, 2)};
+        xr[i] = Vec3{start_component(id, 3), start_component(id, 4), start_component(id, 5)};
+    }
+    // The relative displacement of a contact at the displacement M^-1/2 x.
+    const auto pair_delta = [&](const NetworkSpring& s, std::size_t i, std::size_t j) {
+        const Vec3 turn = (s.di * si[i]) * xr[i] + (s.dj * si[j]) * xr[j];
+        return sm[j] * xu[j] - sm[i] * xu[i] - cross(turn, s.n);
+    };
+    const auto wall_delta = [&](const NetworkSpring& s, std::size_t i) {
+        return -1.0 * (sm[i] * xu[i]) - cross((s.di * si[i]) * xr[i], s.n);
+    };
+    const auto length = [&] {
+        return std::sqrt(
+            deterministic_sum<double>(n, [&](std::size_t i) { return norm2(xu[i]) + norm2(xr[i]); }));
+    };
+    double len = length();
+    for (int it = 0; it < iterations && len > 0.0; ++it) {
+        const double inv = 1.0 / len;
+#pragma omp parallel for schedule(static) if (n >= kParallelMin)
+        for (std::size_t i = 0; i < n; ++i) {
+            xu[i] *= inv;
+            xr[i] *= inv;
+        }
+        // Each pair's combined spring force on its owner; each particle's energies are those of the
+        // pairs it owns and of its wall contacts.
+#pragma omp parallel for schedule(static) if (n >= kParallelMin)
+        for (std::size_t i = 0; i < n; ++i) {
+            double e = 0.0, d = 0.0;
+            for (std::uint32_t c = own_begin[i]; c < own_begin[i + 1]; ++c) {
+                const SpringResponse r = respond(springs[c], pair_delta(springs[c], i, partner[c]));
+                force[c] = r.force;
+                e += r.stiffness;
+                d += r.damping;
+            }
+            for (std::size_t wl = 0; wl < nw; ++wl) {
+                const std::size_t c = i * nw + wl;
+                if (!wc_.touching[c]) continue;
+                const SpringResponse r = respond(at_wall[c], wall_delta(at_wall[c], i));
+                e += r.stiffness;
+                d += r.damping;
+            }
+            energy[i] = e;
+            dissipation[i] = d;
+        }
+        // The Rayleigh quotients of the unit vector x, and its certificate.
+        const double omega2 = deterministic_sum<double>(n, [&](std::size_t i) { return energy[i]; });
+        const double gamma = deterministic_sum<double>(n, [&](std::size_t i) { return dissipation[i]; });
+        const double critical = omega2 > 0.0 || gamma > 0.0 ? damped_critical_step(omega2, gamma)
+                                                            : std::numeric_limits<double>::infinity();
+        if (critical < out.critical_step) {
+            out.critical_step = critical;
+            out.omega2 = omega2;
+            out.gamma = gamma;
+            // The particle the vector sits on: the largest share of it.
+            std::size_t top = 0;
+            double largest = -1.0;
+            for (std::size_t i = 0; i < n; ++i) {
+                const double share = norm2(xu[i]) + norm2(xr[i]);
+                if (share > largest) {
+                    largest = share;
+                    top = i;
+                }
+            }
+            out.particle = p_.id[top];
+        }
+        // x <- B x: minus each particle's generalised forces, scaled.
+#pragma omp parallel for schedule(static) if (n >= kParallelMin)
+        for (std::size_t i = 0; i < n; ++i) {
+            Vec3 f{}, t{};
+            for (std::uint32_t c = own_begin[i]; c < own_begin[i + 1]; ++c) {
+                f += force[c];
+                t += springs[c].di * cross(springs[c].n, force[c]);
+            }
+            for (std::uint32_t q = partner_begin[i]; q < partner_begin[i + 1]; ++q) {
+                const std::uint32_t c = as_partner[q];
+                f -= force[c];
+                t += springs[c].dj * cross(springs[c].n, force[c]);
+            }
+            for (std::size_t wl = 0; wl < nw; ++wl) {
+                const std::size_t c = i * nw + wl;
+                if (!wc_.touching[c]) continue;
+                const Vec3 fw = respond(at_wall[c], wall_delta(at_wall[c], i)).force;
+                f += fw;
+                t += at_wall[c].di * cross(at_wall[c].n, fw);
+            }
+            yu[i] = (-sm[i]) * f;
+            yr[i] = (-si[i]) * t;
+        }
+        std::swap(xu, yu);
+        std::swap(xr, yr);
+        len = length();
+    }
+    return out;
 }
 
 double Simulation::TimeStepBounds::automatic(double safety) const {
