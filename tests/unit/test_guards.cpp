@@ -260,4 +260,23 @@ TEST(DampedStep, GivenStepIsRefusedOnlyAboveTheNetworksLimit) {
     EXPECT_EQ(below.output.find("WARNING"), below.output.rfind("WARNING")) << below.output;
 }
 
+// A given step with "auto" mass scaling: before the first step the masses follow the contacts the
+// step is about to see. A sphere squeezed between two planes (20 % of its radius at each, damping
+// ratio 3) has contacts stiffer than its Rayleigh step allows for: with the masses of the Rayleigh
+// step alone the step would be above the contacts' stability limit at step 0.
+TEST(DampedStep, GivenStepWithAutoMassScalingFollowsTheContactsFromTheStart) {
+    support::TestDir dir("plaus");
+    { std::ofstream(dir / "p.csv") << "id,material,x,y,z,radius\n1,m,0,0,1e-3,1e-3\n"; }
+    const std::string text =
+        "[simulation]\ntime_step = 1e-5\nmass_scaling = \"auto\"\ngravity = [0.0, 0.0, 0.0]\n" +
+        casetext::material("m", "7800.0", "2e11", "0.3") +
+        casetext::interaction("m", "m", "0.3", "damping_ratio = 3.0") + casetext::particle_file("p.csv") +
+        casetext::floor_plane("m") + casetext::plane("lid", "[0.0, 0.0, 1.6e-3]", "[0.0, 0.0, -1.0]", "m") +
+        "[[stage]]\nname = \"hold\"\nduration = 2e-4\n";
+    std::ofstream(dir / "case.toml") << text;
+    const auto r = cmd::sinterdem("run " + (dir / "case.toml").string() + " --out " + (dir / "run").string());
+    EXPECT_EQ(r.code, 0) << r.output;
+    EXPECT_EQ(r.output.find("exceeds"), std::string::npos) << r.output;
+}
+
 }  // namespace

@@ -169,6 +169,9 @@ int Runner::run_stage(std::size_t k, double t_end) {
 }
 
 void Runner::refresh_time_step() {
+    // Before the first step, "auto" mass scaling fits the masses to the contacts the given step is
+    // about to see (it chose them from the Rayleigh step alone, before any contact).
+    if (explicit_dt_ > 0.0 && sim_.steps() == 0 && sim_.mass_scaling_auto()) sim_.adapt_mass_scaling();
     const Simulation::TimeStepBounds b = sim_.time_step_bounds();
     if (explicit_dt_ > 0.0)
         check_given_step(b);
