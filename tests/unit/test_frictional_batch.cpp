@@ -1,16 +1,21 @@
-// The batched frictional law (contact/frictional_batch.hpp) against the scalar laws of
-// contact/hertz_mindlin.hpp and the contact geometry of the engine: equal to the bit, for its
-// build for every instruction set the processor runs (simd/isa.hpp), over random contacts that
-// stick, slide, separate fast enough to clip the normal force, and start without history.
+// Every path of the frictional law against one reference written here with branches, from the
+// equations of contact/hertz_mindlin.hpp: its scalar laws (lane type double of
+// contact/frictional_law.hpp), the batched law (contact/frictional_batch.hpp) for its build for
+// every instruction set the processor runs (simd/isa.hpp), and the AVX-512 vector sweep
+// (engine/frictional_sweep.hpp, lane type simd::avx512::Lanes). Equal to the bit, over random
+// contacts that stick, slide, separate fast enough to clip the normal force, and start without
+// history.
 #include <gtest/gtest.h>
 
 #include <algorithm>
 #include <bit>
+#include <cmath>
 #include <cstdint>
 #include <random>
 #include <vector>
 
 #include "sinterdem/contact/frictional_batch.hpp"
+#include "sinterdem/contact/geometry.hpp"
 #include "sinterdem/contact/hertz_mindlin.hpp"
 #include "sinterdem/engine/frictional_sweep.hpp"
 #include "sinterdem/simd/isa.hpp"
@@ -31,7 +36,44 @@ struct Result {
     double fe;
 };
 
-// The scalar path, as Simulation::compute_forces evaluates a frictional contact.
+// The law with its branches, as hertz_mindlin.hpp states it: Kelvin–Voigt normal force clipped
+// at 0, the history rotated into the tangent plane with its length kept, Mindlin spring and
+// dashpot capped by Coulomb with the spring alone carrying the capped force.
+struct Reference {
+    static void rotate(Vec3& xi, const Vec3& n) {
+        const double len2 = sdem::norm2(xi);
+        if (len2 == 0.0) return;
+        xi -= dot(xi, n) * n;
+        const double new2 = sdem::norm2(xi);
+        if (new2 > 0.0) xi *= std::sqrt(len2 / new2);
+    }
+    static sdem::NormalForce normal(const sdem::PairParameters& p, double root, double m_star, double u,
+                                    double du_dt) {
+        sdem::NormalForce f;
+        f.stiffness = 2.0 * p.e_star * root;
+        f.elastic = (2.0 / 3.0) * f.stiffness * u;
+        const double damping = 2.0 * p.damping_ratio * std::sqrt(m_star * f.stiffness) * du_dt;
+        f.total = std::max(f.elastic + damping, 0.0);
+        return f;
+    }
+    static Vec3 tangential(const sdem::PairParameters& p, double root, double m_star, double normal_force,
+                           const Vec3& v_t, double dt, Vec3& xi) {
+        const double k_t = 8.0 * p.g_star * root;
+        const double c_t = 2.0 * p.damping_ratio * std::sqrt(m_star * k_t);
+        xi += dt * v_t;
+        Vec3 f = k_t * xi + c_t * v_t;
+        const double cap = p.friction * normal_force;
+        const double f2 = sdem::norm2(f);
+        if (f2 > cap * cap) {
+            f *= cap / std::sqrt(f2);
+            xi = k_t > 0.0 ? (1.0 / k_t) * f : Vec3{};
+        }
+        return f;
+    }
+};
+
+// The scalar path, as Simulation::compute_forces evaluates a frictional contact, with the
+// reference law.
 Result scalar(const Contact& c, double dt) {
     const double dist = std::sqrt(sdem::norm2(c.d));
     const double inv_dist = 1.0 / dist;
@@ -48,10 +90,10 @@ Result scalar(const Contact& c, double dt) {
     const double m_star = 1.0 / (c.inv_mi + c.inv_mj);
     Result r;
     r.h = c.h;
-    sdem::rotate_history_into_plane(r.h, nrm);
-    const double root = sdem::contact_root(r_star, u);
-    const sdem::NormalForce fn = sdem::kelvin_voigt_normal_root(c.pp, root, m_star, u, -vn);
-    const Vec3 ft = sdem::mindlin_coulomb_tangential_root(c.pp, root, m_star, fn.total, vt, dt, r.h);
+    Reference::rotate(r.h, nrm);
+    const double root = std::sqrt(r_star * u);
+    const sdem::NormalForce fn = Reference::normal(c.pp, root, m_star, u, -vn);
+    const Vec3 ft = Reference::tangential(c.pp, root, m_star, fn.total, vt, dt, r.h);
     const Vec3 nxf = cross(nrm, ft);
     r.f = ft - fn.total * nrm;
     r.ti = di * nxf;
@@ -101,11 +143,54 @@ std::vector<Contact> random_contacts(std::size_t count) {
     return out;
 }
 
+// Which branches of the law the contacts reach.
+struct Branches {
+    int sticking = 0, sliding = 0, clipped = 0;
+    void count(const Contact& c, const Result& r) {
+        const double fn = -dot(r.f, (1.0 / std::sqrt(sdem::norm2(c.d))) * c.d);
+        clipped += fn == 0.0;
+        const double ft2 = sdem::norm2(r.f) - fn * fn;
+        (ft2 >= 0.999999 * c.pp.friction * c.pp.friction * fn * fn && fn > 0.0 ? sliding : sticking) += 1;
+    }
+    void expect_every_one() const {
+        EXPECT_GT(sticking, 100);
+        EXPECT_GT(sliding, 100);
+        EXPECT_GT(clipped, 100);
+    }
+};
+
+// The scalar laws of hertz_mindlin.hpp, as the walls call them (R* and u given), and the
+// geometry of contact/geometry.hpp, both with lane type double, against the reference.
+TEST(FrictionalScalarLaws, EqualTheReferenceToTheBit) {
+    const double dt = 1e-9;
+    Branches reached;
+    for (const Contact& c : random_contacts(4000)) {
+        const Result expected = scalar(c, dt);
+        const sdem::PairKinematics g =
+            sdem::pair_kinematics(c.d.x, c.d.y, c.d.z, sdem::norm2(c.d), c.ri, c.rj, c.dv.x, c.dv.y, c.dv.z,
+                                  c.wi.x, c.wi.y, c.wi.z, c.wj.x, c.wj.y, c.wj.z, c.inv_mi, c.inv_mj);
+        const Vec3 nrm{g.nx, g.ny, g.nz}, vt{g.vtx, g.vty, g.vtz};
+        Vec3 h = c.h;
+        sdem::rotate_history_into_plane(h, nrm);
+        const sdem::NormalForce fn = sdem::kelvin_voigt_normal(c.pp, g.r_star, g.m_star, g.overlap, -g.vn);
+        const Vec3 ft =
+            sdem::mindlin_coulomb_tangential(c.pp, g.r_star, g.m_star, g.overlap, fn.total, vt, dt, h);
+        const Vec3 nxf = cross(nrm, ft);
+        ASSERT_TRUE(same(expected.f, ft - fn.total * nrm));
+        ASSERT_TRUE(same(expected.ti, g.di * nxf));
+        ASSERT_TRUE(same(expected.tj, g.dj * nxf));
+        ASSERT_TRUE(same(expected.h, h));
+        ASSERT_TRUE(same(expected.fe, fn.elastic));
+        reached.count(c, expected);
+    }
+    reached.expect_every_one();
+}
+
 void check(void (*kernel)(sdem::FrictionalBatch&, double)) {
     const double dt = 1e-9;
     const std::vector<Contact> contacts = random_contacts(4000);
     sdem::FrictionalBatch b;
-    int sticking = 0, sliding = 0, clipped = 0;
+    Branches reached;
     for (std::size_t start = 0; start < contacts.size(); start += sdem::FrictionalBatch::kSize) {
         // Batches of every length, not only full ones.
         const int count = static_cast<int>(
@@ -132,16 +217,11 @@ void check(void (*kernel)(sdem::FrictionalBatch&, double)) {
             ASSERT_TRUE(same(r.tj, {b.tjx[l], b.tjy[l], b.tjz[l]})) << "contact " << start + l;
             ASSERT_TRUE(same(r.h, {b.hx[l], b.hy[l], b.hz[l]})) << "contact " << start + l;
             ASSERT_TRUE(same(r.fe, b.fe[l])) << "contact " << start + l;
-            const double fn = -dot(r.f, (1.0 / std::sqrt(sdem::norm2(c.d))) * c.d);
-            clipped += fn == 0.0;
-            const double ft2 = sdem::norm2(r.f) - fn * fn;
-            (ft2 >= 0.999999 * c.pp.friction * c.pp.friction * fn * fn && fn > 0.0 ? sliding : sticking) += 1;
+            reached.count(c, r);
         }
     }
     // The random contacts reach every branch of the law.
-    EXPECT_GT(sticking, 100);
-    EXPECT_GT(sliding, 100);
-    EXPECT_GT(clipped, 100);
+    reached.expect_every_one();
 }
 
 // The build evaluate_frictional_batch takes for the instruction set (base: baseline x86-64).
@@ -269,6 +349,66 @@ TEST(FrictionalSweep, EqualsTheScalarPathPairByPair) {
             ASSERT_TRUE(same(torques_out[k].on[1], torques_ref[k].on[1])) << "pair " << k;
         }
     }
+}
+
+// The vector sweep over the random contacts of the batch test, each contact a pair of its own
+// (i at the origin at rest, j at d with v_j = dv, so that the sweep's d and dv are the contact's
+// to the bit), with one set of parameters per pair of materials: the law's lanes reach every
+// branch, and the forces, torques and histories equal the reference's to the bit.
+TEST(FrictionalSweep, EqualsTheReferenceOnEveryBranch) {
+    if (sdem::simd::cpu_isa() < sdem::simd::Isa::avx512) GTEST_SKIP() << "the vector sweep needs AVX-512";
+    const sdem::simd::ScopedIsa isa(sdem::simd::Isa::avx512);
+    const double dt = 1e-9;
+    constexpr int nm = 6;
+    std::vector<Contact> contacts = random_contacts(4000);
+    const std::size_t m = contacts.size(), n = 2 * m;
+    // The parameters of material pair (a, b), of the kinds random_contacts draws: frictionless
+    // and undamped ones among them.
+    std::vector<sdem::PairParameters> params(nm * nm);
+    for (int a = 0; a < nm; ++a)
+        for (int b = 0; b < nm; ++b)
+            params[a * nm + b] = {1e11 * (0.6 + 0.1 * (a + b)), 4e10 * (0.6 + 0.1 * (a * b % 7)),
+                                  (a + b) % 5 == 0 ? 0.0 : 0.1 * (1 + (a * 3 + b) % 8),
+                                  (a * b) % 4 == 1 ? 0.0 : 0.05 * (1 + (a + 2 * b) % 9)};
+    std::vector<sdem::KinematicRow> kin(n);
+    std::vector<std::int32_t> material(n);
+    std::vector<std::uint32_t> owner(m), partner(m);
+    std::vector<std::uint8_t> image(m, 0), touching(m, 1);
+    std::vector<Vec3> tangential(m), force(m);
+    std::vector<sdem::PairTorques> torques(m);
+    std::vector<double> elastic(m);
+    for (std::size_t k = 0; k < m; ++k) {
+        Contact& c = contacts[k];
+        const auto i = static_cast<std::uint32_t>(2 * k), j = i + 1;
+        owner[k] = i;
+        partner[k] = j;
+        material[i] = static_cast<std::int32_t>(k % nm);
+        material[j] = static_cast<std::int32_t>(k / nm % nm);
+        c.pp = params[material[i] * nm + material[j]];
+        kin[i] = sdem::kinematic_row({}, c.ri, {}, c.inv_mi, c.wi);
+        kin[j] = sdem::kinematic_row(c.d, c.rj, c.dv, c.inv_mj, c.wj);
+        tangential[k] = c.h;
+    }
+    Vec3 shift[sdem::kPeriodicImages] = {};
+    const sdem::FrictionalSweep sweep{
+        kin.data(),        material.data(), params.data(),  nm,    false,
+        owner.data(),      partner.data(),  image.data(),   shift, touching.data(),
+        tangential.data(), force.data(),    elastic.data(), true,  torques.data()};
+    sdem::FrictionalBatch batch;
+    sdem::sweep_frictional_pairs(sweep, batch, 0, static_cast<std::uint32_t>(m), dt);
+    Branches reached;
+    for (std::size_t k = 0; k < m; ++k) {
+        const Contact& c = contacts[k];
+        const Result r = scalar(c, dt);
+        ASSERT_EQ(touching[k], 1) << "pair " << k;
+        ASSERT_TRUE(same(force[k], r.f)) << "pair " << k;
+        ASSERT_TRUE(same(tangential[k], r.h)) << "pair " << k;
+        ASSERT_TRUE(same(elastic[k], r.fe)) << "pair " << k;
+        ASSERT_TRUE(same(torques[k].on[0], r.ti)) << "pair " << k;
+        ASSERT_TRUE(same(torques[k].on[1], r.tj)) << "pair " << k;
+        reached.count(c, r);
+    }
+    reached.expect_every_one();
 }
 
 }  // namespace

@@ -1,10 +1,10 @@
 // The frictional contact law (hertz_mindlin.hpp) for a batch of contacts at once, one array per
 // quantity, so the compiler can evaluate several contacts per instruction: built for baseline
 // x86-64, AVX2 and AVX-512 in every build, and the widest the processor runs is chosen at run time
-// (simd/isa.hpp; SINTERDEM_ISA sets a lower one). Every lane does exactly the operations of
-// kelvin_voigt_normal_root and mindlin_coulomb_tangential_root, in the same order, with the
-// branches as selects: the results equal the scalar laws' to the bit on every path
-// (test_frictional_batch checks it), so they do not depend on the processor either.
+// (simd/isa.hpp; SINTERDEM_ISA sets a lower one). Every lane evaluates the templates of
+// geometry.hpp and frictional_law.hpp with lane type double, the scalar laws' own arithmetic,
+// branch-free: the results equal the scalar laws' to the bit on every path (test_frictional_batch
+// checks it), so they do not depend on the processor either.
 #pragma once
 
 #include <cstdint>

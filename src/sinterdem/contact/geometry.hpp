@@ -1,5 +1,6 @@
 // Kinematics of a pair of spheres in contact, shared by every contact law (frictional, neck,
-// bond), the batched lanes (frictional_batch_kernel.inc) and the stress of analysis/stress.cpp.
+// bond), the batched lanes (frictional_batch_kernel.inc, bond_batch.cpp, neck_batch.cpp), the
+// AVX-512 vector sweep (engine/frictional_sweep_avx512.cpp) and the stress of analysis/stress.cpp.
 //
 //   d = x_j − x_i (with the periodic image),  |d| = dist,  n = d / |d|  (from i to j),
 //   u = (r_i + r_j) − |d|                                    (overlap, > 0 in contact),
@@ -12,58 +13,73 @@
 // Sign convention (docs/sign-conventions.md): n points from i to j, u > 0 in contact, v_t is the
 // motion of j relative to i at the contact point.
 //
-// One text for every caller, component by component with builtins only: the batch kernels are
-// compiled once per instruction set, and nothing with external linkage may reach them from a
-// header (the linker could keep the copy built for the wider instruction set), so these functions
-// are static. Every caller evaluates the same operations in the same order, so they agree to the bit.
+// One text for every caller, written once as templates over the lane type V (simd/lanes.hpp):
+// double for the scalar path and the batch kernels (compiled once per instruction set, where
+// nothing with external linkage may reach them from a header, so these are static: the linker
+// could keep the copy built for the wider instruction set), simd::avx512::Lanes for the vector
+// sweep. Every caller evaluates the same operations in the same order, so they agree to the bit.
 #pragma once
+
+#include "sinterdem/simd/lanes.hpp"
 
 namespace sdem {
 
-struct PairKinematics {
-    double nx, ny, nz;      // unit normal, i -> j
-    double dist;            // |d| [m]
-    double inv_dist;        // 1/|d| [1/m]
-    double overlap;         // u [m]
-    double di, dj;          // centre-to-contact-point distances of i and j [m]
-    double vn;              // v_rel · n [m/s]
-    double vtx, vty, vtz;   // tangential relative velocity v_t [m/s]
-    double rsum, r_min;     // r_i + r_j, min(r_i, r_j) [m]
-    double inv_rsum;        // 1/(r_i + r_j) [1/m]
-    double r_star, m_star;  // R* [m], m* [kg]
+template <class V>
+struct PairKinematicsOf {
+    V nx, ny, nz;      // unit normal, i -> j
+    V dist;            // |d| [m]
+    V inv_dist;        // 1/|d| [1/m]
+    V overlap;         // u [m]
+    V di, dj;          // centre-to-contact-point distances of i and j [m]
+    V vn;              // v_rel · n [m/s]
+    V vtx, vty, vtz;   // tangential relative velocity v_t [m/s]
+    V rsum, r_min;     // r_i + r_j, min(r_i, r_j) [m]
+    V inv_rsum;        // 1/(r_i + r_j) [1/m]
+    V r_star, m_star;  // R* [m], m* [kg]
 };
+using PairKinematics = PairKinematicsOf<double>;
+
+// |d|² = (dx² + dy²) + dz², as norm2 of a Vec3.
+template <class V>
+static inline V squared_length(V dx, V dy, V dz) {
+    return dx * dx + dy * dy + dz * dz;
+}
 
 // d_i of the contact point on the radical plane, from |d| and (r_i² − r_j²)/|d|: clamped to
 // [0, |d|] as std::clamp does (a NaN stays NaN).
-static inline double radical_plane_distance(double dist, double excess) {
-    const double c = 0.5 * (dist + excess);
-    const double c0 = c < 0.0 ? 0.0 : c;
-    return dist < c0 ? dist : c0;
+template <class V>
+static inline V radical_plane_distance(V dist, V excess) {
+    using simd::select;
+    const V c = 0.5 * (dist + excess);
+    const V c0 = select(c < 0.0, V(0.0), c);
+    return select(dist < c0, dist, c0);
 }
 
 // The kinematics of pair (i, j) from d = x_j + shift − x_i, |d|², the radii, v_j − v_i, the
 // angular velocities and the inverse masses.
-static inline PairKinematics pair_kinematics(double dx, double dy, double dz, double dist2, double ri,
-                                             double rj, double dvx, double dvy, double dvz, double wix,
-                                             double wiy, double wiz, double wjx, double wjy, double wjz,
-                                             double inv_mi, double inv_mj) {
-    PairKinematics k;
-    k.dist = __builtin_sqrt(dist2);
+template <class V>
+static inline PairKinematicsOf<V> pair_kinematics(V dx, V dy, V dz, V dist2, V ri, V rj, V dvx, V dvy, V dvz,
+                                                  V wix, V wiy, V wiz, V wjx, V wjy, V wjz, V inv_mi,
+                                                  V inv_mj) {
+    using simd::select;
+    using simd::sqrt;
+    PairKinematicsOf<V> k;
+    k.dist = sqrt(dist2);
     k.inv_dist = 1.0 / k.dist;
     k.nx = k.inv_dist * dx;
     k.ny = k.inv_dist * dy;
     k.nz = k.inv_dist * dz;
     k.rsum = ri + rj;
-    k.r_min = rj < ri ? rj : ri;  // std::min(ri, rj)
+    k.r_min = select(rj < ri, rj, ri);  // std::min(ri, rj)
     k.overlap = k.rsum - k.dist;
     k.di = radical_plane_distance(k.dist, (ri * ri - rj * rj) * k.inv_dist);
     k.dj = k.dist - k.di;
-    const double ax = k.di * wix + k.dj * wjx;
-    const double ay = k.di * wiy + k.dj * wjy;
-    const double az = k.di * wiz + k.dj * wjz;
-    const double vrx = dvx - (ay * k.nz - az * k.ny);
-    const double vry = dvy - (az * k.nx - ax * k.nz);
-    const double vrz = dvz - (ax * k.ny - ay * k.nx);
+    const V ax = k.di * wix + k.dj * wjx;
+    const V ay = k.di * wiy + k.dj * wjy;
+    const V az = k.di * wiz + k.dj * wjz;
+    const V vrx = dvx - (ay * k.nz - az * k.ny);
+    const V vry = dvy - (az * k.nx - ax * k.nz);
+    const V vrz = dvz - (ax * k.ny - ay * k.nx);
     k.vn = vrx * k.nx + vry * k.ny + vrz * k.nz;
     k.vtx = vrx - k.vn * k.nx;
     k.vty = vry - k.vn * k.ny;
@@ -74,22 +90,45 @@ static inline PairKinematics pair_kinematics(double dx, double dy, double dz, do
     return k;
 }
 
-// Lane L of a batch gets the pair's force on i, −F_n n + F_t (F_n > 0 repulsive), and the torques
-// d_i n × F_t and d_j n × F_t its particles take (the frictional, bond and neck batches hold the
-// same output fields). Static, as above.
+// A pair's force on i, −F_n n + F_t (F_n > 0 repulsive), and the torques d_i n × F_t and
+// d_j n × F_t its particles take.
+template <class V>
+struct PairLoadOf {
+    V fx, fy, fz;
+    V tix, tiy, tiz, tjx, tjy, tjz;
+};
+
+template <class V>
+static inline PairLoadOf<V> pair_load(V nx, V ny, V nz, V fn, V ftx, V fty, V ftz, V di, V dj) {
+    PairLoadOf<V> o;
+    o.fx = ftx - fn * nx;
+    o.fy = fty - fn * ny;
+    o.fz = ftz - fn * nz;
+    const V qx = ny * ftz - nz * fty, qy = nz * ftx - nx * ftz, qz = nx * fty - ny * ftx;
+    o.tix = di * qx;
+    o.tiy = di * qy;
+    o.tiz = di * qz;
+    o.tjx = dj * qx;
+    o.tjy = dj * qy;
+    o.tjz = dj * qz;
+    return o;
+}
+
+// Lane L of a batch gets pair_load's force and torques (the frictional, bond and neck batches
+// hold the same output fields).
 template <class Batch>
 static inline void store_lane_force(Batch& b, int l, double nx, double ny, double nz, double fn, double ftx,
                                     double fty, double ftz, double di, double dj) {
-    b.fx[l] = ftx - fn * nx;
-    b.fy[l] = fty - fn * ny;
-    b.fz[l] = ftz - fn * nz;
-    const double qx = ny * ftz - nz * fty, qy = nz * ftx - nx * ftz, qz = nx * fty - ny * ftx;
-    b.tix[l] = di * qx;
-    b.tiy[l] = di * qy;
-    b.tiz[l] = di * qz;
-    b.tjx[l] = dj * qx;
-    b.tjy[l] = dj * qy;
-    b.tjz[l] = dj * qz;
+    const PairLoadOf<double> o = pair_load(nx, ny, nz, fn, ftx, fty, ftz, di, dj);
+    b.fx[l] = o.fx;
+    b.fy[l] = o.fy;
+    b.fz[l] = o.fz;
+    b.tix[l] = o.tix;
+    b.tiy[l] = o.tiy;
+    b.tiz[l] = o.tiz;
+    b.tjx[l] = o.tjx;
+    b.tjy[l] = o.tjy;
+    b.tjz[l] = o.tjz;
 }
 
 }  // namespace sdem

@@ -23,10 +23,10 @@
 // Stateless: all state is the tangential history passed in by reference.
 #pragma once
 
-#include <algorithm>
 #include <array>
 #include <cmath>
 
+#include "sinterdem/contact/frictional_law.hpp"
 #include "sinterdem/contact/law.hpp"
 #include "sinterdem/contact/pair_parameters.hpp"
 #include "sinterdem/core/vec3.hpp"
@@ -52,14 +52,16 @@ inline double contact_root(double r_star, double u) {
     return std::sqrt(r_star * u);
 }
 
+// The laws below are frictional_law.hpp's arithmetic for one contact (lane type double), which
+// the batched law and the vector sweep share: every path gives the same numbers to the bit. They
+// call functions of internal linkage, so they have it too (an unnamed namespace).
+namespace {
+
 inline NormalForce kelvin_voigt_normal_root(const PairParameters& p, double sqrt_ru, double m_star, double u,
                                             double du_dt) {
-    NormalForce f;
-    f.stiffness = 2.0 * p.e_star * sqrt_ru;
-    f.elastic = (2.0 / 3.0) * f.stiffness * u;
-    const double damping = 2.0 * p.damping_ratio * std::sqrt(m_star * f.stiffness) * du_dt;
-    f.total = std::max(f.elastic + damping, 0.0);
-    return f;
+    const frictional::Normal<double> n =
+        frictional::normal_force(p.e_star, p.damping_ratio, sqrt_ru, m_star, u, du_dt);
+    return {n.total, n.elastic, n.stiffness};
 }
 
 inline NormalForce kelvin_voigt_normal(const PairParameters& p, double r_star, double m_star, double u,
@@ -69,27 +71,16 @@ inline NormalForce kelvin_voigt_normal(const PairParameters& p, double r_star, d
 
 // Keeps the tangential history in the tangent plane of normal n, with its length unchanged.
 inline void rotate_history_into_plane(Vec3& xi, const Vec3& n) {
-    const double len2 = norm2(xi);
-    if (len2 == 0.0) return;
-    xi -= dot(xi, n) * n;
-    const double new2 = norm2(xi);
-    if (new2 > 0.0) xi *= std::sqrt(len2 / new2);
+    frictional::rotate_history(xi.x, xi.y, xi.z, n.x, n.y, n.z);
 }
 
 // Mindlin + Coulomb tangential force on i. Updates xi (already in the tangent plane).
 inline Vec3 mindlin_coulomb_tangential_root(const PairParameters& p, double sqrt_ru, double m_star,
                                             double normal_force, const Vec3& v_t, double dt, Vec3& xi) {
-    const double k_t = 8.0 * p.g_star * sqrt_ru;
-    const double c_t = 2.0 * p.damping_ratio * std::sqrt(m_star * k_t);
-    xi += dt * v_t;
-    Vec3 f = k_t * xi + c_t * v_t;
-    const double cap = p.friction * normal_force;
-    const double f2 = norm2(f);
-    if (f2 > cap * cap) {
-        f *= cap / std::sqrt(f2);
-        xi = k_t > 0.0 ? (1.0 / k_t) * f : Vec3{};
-    }
-    return f;
+    const frictional::Tangential<double> f =
+        frictional::tangential_force(p.g_star, p.damping_ratio, p.friction, sqrt_ru, m_star, normal_force,
+                                     v_t.x, v_t.y, v_t.z, dt, xi.x, xi.y, xi.z);
+    return {f.x, f.y, f.z};
 }
 
 inline Vec3 mindlin_coulomb_tangential(const PairParameters& p, double r_star, double m_star, double u,
@@ -97,8 +88,11 @@ inline Vec3 mindlin_coulomb_tangential(const PairParameters& p, double r_star, d
     return mindlin_coulomb_tangential_root(p, contact_root(r_star, u), m_star, normal_force, v_t, dt, xi);
 }
 
+}  // namespace
+
 // The frictional law's per-contact history: xi, "j relative to i". The engine evaluates the law
-// batched (frictional_batch.hpp), lane by lane equal to the functions above.
+// batched (frictional_batch.hpp) and, in all-frictional layers on AVX-512, in the vector sweep
+// (engine/frictional_sweep.hpp): frictional_law.hpp's arithmetic, as the functions above.
 struct FrictionalLaw {
     static constexpr std::array<HistoryField, 1> history{{{"tangential", OnSwap::Negate}}};
 };

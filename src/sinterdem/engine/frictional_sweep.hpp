@@ -1,17 +1,19 @@
 // The force pass over a run of pairs that are all frictional (no neck, no bond, no sintering pair
 // active), for processors with AVX-512 (every build has it, chosen at run time): the batched
 // law's inputs are built eight pairs at a time from the particles' packed rows (KinematicRow) with
-// vector loads and transposes, instead of being copied value by value into the batch, and its
-// outputs go back to the pair arrays with masked vector stores. The law and its sources are
-// hertz_mindlin.hpp's (paper Eq. 1-2, Mindlin and Coulomb); signs as there: n points from i to j,
-// the stored force is the one on i.
+// vector loads and transposes, the geometry and the law are evaluated on those registers (the
+// templates of contact/geometry.hpp and contact/frictional_law.hpp, lane type
+// simd::avx512::Lanes), and the outputs go back to the pair arrays with masked vector stores. The
+// law and its sources are hertz_mindlin.hpp's (paper Eq. 1-2, Mindlin and Coulomb); signs as
+// there: n points from i to j, the stored force is the one on i.
 //
-// Every pair of the run goes into the batch, touching or not (the law's lanes are independent, so
-// the lanes of pairs that do not touch are computed and thrown away); only the touching ones are
-// stored and added to their particles, in pair order. Each number is computed by the same
-// operations in the same order as in Simulation::compute_forces' value-by-value path (the geometry
-// there, the law in frictional_batch_kernel.inc), so the results are equal to the bit, whichever
-// path a run takes (test_frictional_batch: FrictionalSweep.EqualsTheScalarPathPairByPair;
+// Every pair of the run goes through the law, touching or not (the law's lanes are independent,
+// so the lanes of pairs that do not touch are computed and thrown away); only the touching ones
+// are stored (the force pass's second pass adds them to the particles). Each number is computed by the same
+// operations in the same order as in Simulation::compute_forces' value-by-value path (the same
+// templates, lane type double there), so the results are equal to the bit, whichever path a run
+// takes (test_frictional_batch: FrictionalSweep.EqualsTheScalarPathPairByPair and
+// FrictionalSweep.EqualsTheReferenceOnEveryBranch;
 // test_stress_and_determinism: ForcePassOnEveryIsa.EqualsTheBasePathToTheBit; tools/isa_check.sh
 // compares every instruction set of the processor and a portable build with a native one).
 #pragma once

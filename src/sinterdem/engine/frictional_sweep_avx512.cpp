@@ -1,9 +1,14 @@
 // The vector sweep (frictional_sweep.hpp) for AVX-512, eight pairs per vector; built for AVX-512
 // (cmake/SinterdemIsa.cmake) and called only on processors that have it. Nothing with external
 // linkage from a header here (src/sinterdem/simd/README.md): the transposes and masked loads come
-// from simd/avx512.hpp, the law from its AVX-512 build.
+// from simd/avx512.hpp; the geometry (contact/geometry.hpp) and the law (contact/frictional_law.hpp)
+// are the templates of every path, here with lane type simd::avx512::Lanes (simd/avx512_lanes.hpp),
+// evaluated on registers.
+#include "sinterdem/contact/frictional_law.hpp"
+#include "sinterdem/contact/geometry.hpp"
 #include "sinterdem/engine/frictional_sweep.hpp"
 #include "sinterdem/simd/avx512.hpp"
+#include "sinterdem/simd/avx512_lanes.hpp"
 
 namespace sdem::detail {
 
@@ -11,7 +16,7 @@ using namespace simd::avx512;
 
 void sweep_frictional_pairs_avx512(const FrictionalSweep& s, FrictionalBatch& b, std::uint32_t k_begin,
                                    std::uint32_t k_end, double dt) {
-    constexpr int kLanes = 8, kGroups = FrictionalBatch::kSize / kLanes;
+    constexpr int kLanes = 8;
     static_assert(FrictionalBatch::kSize % kLanes == 0);
     // The periodic shifts as rows of four, for aligned loads.
     alignas(32) double shift[kPeriodicImages][4];
@@ -27,7 +32,6 @@ void sweep_frictional_pairs_avx512(const FrictionalSweep& s, FrictionalBatch& b,
             __builtin_prefetch(row, 0, 3);
             __builtin_prefetch(row + 64, 0, 3);
         }
-        std::uint32_t touch = 0;
         for (int g = 0; g * kLanes < nb; ++g) {
             const int l0 = g * kLanes, nv = min_int(kLanes, nb - l0);
             const std::uint32_t kg = k0 + l0;
@@ -52,38 +56,6 @@ void sweep_frictional_pairs_avx512(const FrictionalSweep& s, FrictionalBatch& b,
             transpose_8x4(row_v, dvx, dvy, dvz, rj);
             transpose_8x4(row_wi, wix, wiy, wiz, inv_mi);
             transpose_8x4(row_wj, wjx, wjy, wjz, inv_mj);
-            // |d|^2 = (dx dx + dy dy) + dz dz; a contact unless |d|^2 >= (r_i + r_j)^2 (so NaN is one).
-            const __m512d dist2 = _mm512_add_pd(_mm512_add_pd(_mm512_mul_pd(dx, dx), _mm512_mul_pd(dy, dy)),
-                                                _mm512_mul_pd(dz, dz));
-            const __m512d rsum = _mm512_add_pd(ri, rj);
-            const __mmask8 touching =
-                _mm512_cmp_pd_mask(dist2, _mm512_mul_pd(rsum, rsum), _CMP_NGE_UQ) & valid;
-            touch |= std::uint32_t{touching} << l0;
-            _mm512_store_pd(b.dx + l0, dx);
-            _mm512_store_pd(b.dy + l0, dy);
-            _mm512_store_pd(b.dz + l0, dz);
-            _mm512_store_pd(b.dist2 + l0, dist2);
-            _mm512_store_pd(b.ri + l0, ri);
-            _mm512_store_pd(b.rj + l0, rj);
-            _mm512_store_pd(b.dvx + l0, dvx);
-            _mm512_store_pd(b.dvy + l0, dvy);
-            _mm512_store_pd(b.dvz + l0, dvz);
-            _mm512_store_pd(b.wix + l0, wix);
-            _mm512_store_pd(b.wiy + l0, wiy);
-            _mm512_store_pd(b.wiz + l0, wiz);
-            _mm512_store_pd(b.wjx + l0, wjx);
-            _mm512_store_pd(b.wjy + l0, wjy);
-            _mm512_store_pd(b.wjz + l0, wjz);
-            _mm512_store_pd(b.inv_mi + l0, inv_mi);
-            _mm512_store_pd(b.inv_mj + l0, inv_mj);
-            // The history of a pair that touched at the last step, else +0.
-            __m512d hx, hy, hz;
-            load_vec3s(s.tangential + kg, nv, hx, hy, hz);
-            const __m128i had_bytes = _mm_maskz_loadu_epi8(valid, s.touching + kg);
-            const auto had = static_cast<__mmask8>(_mm_test_epi8_mask(had_bytes, had_bytes));
-            _mm512_store_pd(b.hx + l0, _mm512_maskz_mov_pd(had, hx));
-            _mm512_store_pd(b.hy + l0, _mm512_maskz_mov_pd(had, hy));
-            _mm512_store_pd(b.hz + l0, _mm512_maskz_mov_pd(had, hz));
             if (!s.uniform)
                 for (int p = 0; p < nv; ++p) {
                     const std::uint32_t k = kg + p;
@@ -94,29 +66,45 @@ void sweep_frictional_pairs_avx512(const FrictionalSweep& s, FrictionalBatch& b,
                     b.friction[l0 + p] = pp.friction;
                     b.damping_ratio[l0 + p] = pp.damping_ratio;
                 }
-        }
-        b.count = nb;
-        frictional_batch_avx512(b, dt);
-        // Stores of the touching pairs: whether they touch, history, force, torques and (store_forces)
-        // normal elastic force.
-        for (int g = 0; g < kGroups && g * kLanes < nb; ++g) {
-            const int l0 = g * kLanes, nv = min_int(kLanes, nb - l0);
-            const std::uint32_t kg = k0 + l0;
-            const auto valid = static_cast<__mmask8>((1u << nv) - 1u);
-            const auto touching = static_cast<__mmask8>(touch >> l0);
+            // A contact unless |d|^2 >= (r_i + r_j)^2 (so NaN is one), as the pair-by-pair path has it.
+            const Lanes dist2 = squared_length(Lanes(dx), Lanes(dy), Lanes(dz));
+            const PairKinematicsOf<Lanes> kin =
+                pair_kinematics(Lanes(dx), Lanes(dy), Lanes(dz), dist2, Lanes(ri), Lanes(rj), Lanes(dvx),
+                                Lanes(dvy), Lanes(dvz), Lanes(wix), Lanes(wiy), Lanes(wiz), Lanes(wjx),
+                                Lanes(wjy), Lanes(wjz), Lanes(inv_mi), Lanes(inv_mj));
+            const __mmask8 touching = (!(dist2 >= kin.rsum * kin.rsum)).m & valid;
+            // The history of a pair that touched at the last step, else +0.
+            __m512d hx0, hy0, hz0;
+            load_vec3s(s.tangential + kg, nv, hx0, hy0, hz0);
+            const __m128i had_bytes = _mm_maskz_loadu_epi8(valid, s.touching + kg);
+            const auto had = static_cast<__mmask8>(_mm_test_epi8_mask(had_bytes, had_bytes));
+            Lanes hx(_mm512_maskz_mov_pd(had, hx0)), hy(_mm512_maskz_mov_pd(had, hy0)),
+                hz(_mm512_maskz_mov_pd(had, hz0));
+            const frictional::Contact<Lanes> c =
+                frictional::evaluate(kin, load(b.e_star + l0), load(b.g_star + l0), load(b.friction + l0),
+                                     load(b.damping_ratio + l0), dt, hx, hy, hz);
+            const PairLoadOf<Lanes> f =
+                pair_load(kin.nx, kin.ny, kin.nz, c.normal, c.t.x, c.t.y, c.t.z, kin.di, kin.dj);
+            // Stores of the touching pairs: whether they touch, history, force, torques and
+            // (store_forces) normal elastic force.
             _mm_mask_storeu_epi8(s.touching + kg, valid, _mm_maskz_set1_epi8(touching, 1));
-            store_vec3s(s.tangential + kg, touching, _mm512_load_pd(b.hx + l0), _mm512_load_pd(b.hy + l0),
-                        _mm512_load_pd(b.hz + l0));
-            store_vec3s(s.force + kg, touching, _mm512_load_pd(b.fx + l0), _mm512_load_pd(b.fy + l0),
-                        _mm512_load_pd(b.fz + l0));
-            if (s.store_forces)
-                _mm512_mask_storeu_pd(s.normal_elastic + kg, touching, _mm512_load_pd(b.fe + l0));
-        }
-        for (std::uint32_t m = touch; m != 0;) {
-            const int l = __builtin_ctz(m);
-            m &= m - 1;
-            s.torques[k0 + static_cast<std::uint32_t>(l)] = {
-                {{b.tix[l], b.tiy[l], b.tiz[l]}, {b.tjx[l], b.tjy[l], b.tjz[l]}}};
+            store_vec3s(s.tangential + kg, touching, hx.v, hy.v, hz.v);
+            store_vec3s(s.force + kg, touching, f.fx.v, f.fy.v, f.fz.v);
+            if (s.store_forces) _mm512_mask_storeu_pd(s.normal_elastic + kg, touching, c.elastic.v);
+            // The torques lane by lane (a PairTorques is six doubles), through one row per component.
+            alignas(64) double t[6][kLanes];
+            _mm512_store_pd(t[0], f.tix.v);
+            _mm512_store_pd(t[1], f.tiy.v);
+            _mm512_store_pd(t[2], f.tiz.v);
+            _mm512_store_pd(t[3], f.tjx.v);
+            _mm512_store_pd(t[4], f.tjy.v);
+            _mm512_store_pd(t[5], f.tjz.v);
+            for (std::uint32_t m = touching; m != 0;) {
+                const int l = __builtin_ctz(m);
+                m &= m - 1;
+                s.torques[kg + static_cast<std::uint32_t>(l)] = {
+                    {{t[0][l], t[1][l], t[2][l]}, {t[3][l], t[4][l], t[5][l]}}};
+            }
         }
     }
 }
