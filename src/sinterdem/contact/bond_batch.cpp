@@ -1,8 +1,10 @@
 // The batched bond law. Only builtins and local code in the lane: kept operation for operation
-// equal to rotate_history_into_plane (hertz_mindlin.hpp) and BondLaw::evaluate (bond.hpp, with
-// neck_normal_spring and neck_tangential_stiffness of sintering.hpp); the geometry is geometry.hpp's.
+// equal to BondLaw::evaluate (bond.hpp, with neck_normal_spring and neck_tangential_stiffness of
+// sintering.hpp); the geometry and the history's rotation are the lane templates of geometry.hpp
+// and frictional_law.hpp (the scalar path's own arithmetic).
 #include "sinterdem/contact/bond_batch.hpp"
 
+#include "sinterdem/contact/frictional_law.hpp"
 #include "sinterdem/contact/geometry.hpp"
 
 namespace sdem {
@@ -15,17 +17,8 @@ void evaluate_bond_batch(BondBatch& b, double dt) {
                                                  b.dvx[l], b.dvy[l], b.dvz[l], b.wix[l], b.wiy[l], b.wiz[l],
                                                  b.wjx[l], b.wjy[l], b.wjz[l], b.inv_mi[l], b.inv_mj[l]);
         const double nx = g.nx, ny = g.ny, nz = g.nz;
-        // rotate_history_into_plane.
         double hx = b.hx[l], hy = b.hy[l], hz = b.hz[l];
-        const double len2 = hx * hx + hy * hy + hz * hz;
-        const double hn = hx * nx + hy * ny + hz * nz;
-        const double px = hx - hn * nx, py = hy - hn * ny, pz = hz - hn * nz;
-        const double new2 = px * px + py * py + pz * pz;
-        const double keep = __builtin_sqrt(len2 / new2);
-        const bool rotate = len2 != 0.0, rescale = new2 > 0.0;
-        hx = rotate ? (rescale ? px * keep : px) : hx;
-        hy = rotate ? (rescale ? py * keep : py) : hy;
-        hz = rotate ? (rescale ? pz * keep : pz) : hz;
+        frictional::rotate_history(hx, hy, hz, nx, ny, nz);  // rotate_history_into_plane
         // BondLaw::evaluate: the neck's springs on u - u_v.
         const bool disc = b.disc[l] != 0.0;
         const double e_star = b.e_star[l], zeta = b.damping_ratio[l];

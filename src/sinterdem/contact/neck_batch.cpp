@@ -1,11 +1,12 @@
 // The batched neck law of the disc model. Only builtins and local code in the lane: kept operation
-// for operation equal to rotate_history_into_plane (hertz_mindlin.hpp), carry_shear_history
-// (regimes.hpp), NeckLaw::evaluate (neck.hpp) with advance_neck, maxwell_backward_euler_linear,
-// cohesive_bond_normal, disc_activation_viscous_overlap, sintering_force,
-// viscous_tangential_coefficient and neck_tangential_force (sintering.hpp); the geometry is
-// geometry.hpp's.
+// for operation equal to carry_shear_history (regimes.hpp), NeckLaw::evaluate (neck.hpp) with
+// advance_neck, maxwell_backward_euler_linear, cohesive_bond_normal,
+// disc_activation_viscous_overlap, sintering_force, viscous_tangential_coefficient and
+// neck_tangential_force (sintering.hpp); the geometry and the history's rotation are the lane
+// templates of geometry.hpp and frictional_law.hpp (the scalar path's own arithmetic).
 #include "sinterdem/contact/neck_batch.hpp"
 
+#include "sinterdem/contact/frictional_law.hpp"
 #include "sinterdem/contact/geometry.hpp"
 
 namespace sdem {
@@ -20,17 +21,8 @@ void evaluate_neck_batch(NeckBatch& b, double dt) {
                                                  b.dvx[l], b.dvy[l], b.dvz[l], b.wix[l], b.wiy[l], b.wiz[l],
                                                  b.wjx[l], b.wjy[l], b.wjz[l], b.inv_mi[l], b.inv_mj[l]);
         const double nx = g.nx, ny = g.ny, nz = g.nz, u = g.overlap, r_star = g.r_star, r_min = g.r_min;
-        // rotate_history_into_plane.
         double hx = b.hx[l], hy = b.hy[l], hz = b.hz[l];
-        const double len2 = hx * hx + hy * hy + hz * hz;
-        const double hn = hx * nx + hy * ny + hz * nz;
-        const double px = hx - hn * nx, py = hy - hn * ny, pz = hz - hn * nz;
-        const double new2 = px * px + py * py + pz * pz;
-        const double keep_len = __builtin_sqrt(len2 / new2);
-        const bool rotate = len2 != 0.0, rescale = new2 > 0.0;
-        hx = rotate ? (rescale ? px * keep_len : px) : hx;
-        hy = rotate ? (rescale ? py * keep_len : py) : hy;
-        hz = rotate ? (rescale ? pz * keep_len : pz) : hz;
+        frictional::rotate_history(hx, hy, hz, nx, ny, nz);  // rotate_history_into_plane
         // carry_shear_history.
         const double e_star = b.e_star[l], g_star = b.g_star[l];
         const double spring = 8.0 * g_star * __builtin_sqrt(r_star * (u < 0.0 ? 0.0 : u));
