@@ -162,8 +162,8 @@ def test_check_is_the_command_s_table(sinterdem, core):
 def test_run_time_failure_raises_run_error(sinterdem, core, tmp_path):
     """A time step above the stability limit of the contacts fails at run time (exit code 1 of the
     command), naming the particle and the time."""
-    overrides = dict(TINY, **{"simulation.time_step": 0.03, "simulation.time_step_safety": 0.2})
-    with pytest.raises(sinterdem.RunError, match=r"exceeds the stability limit .* of particle \d+ at t = 0 s"):
+    overrides = dict(TINY, **{"simulation.time_step": 0.03, "simulation.mass_scaling": 1})
+    with pytest.raises(sinterdem.RunError, match=r"exceeds the stability limit .* at t = 0 s .* particle \d+"):
         sinterdem.run(EXAMPLE, tmp_path / "out", threads=2, overrides=overrides, progress=False)
     assert not issubclass(sinterdem.RunError, ValueError)
     r = sinterdem.read_results(tmp_path / "out")
