@@ -1,6 +1,7 @@
 // The batched bond law (contact/bond_batch.hpp) against the scalar path of the engine
 // (pair_kinematics, rotate_history_into_plane, BondLaw::evaluate): equal to the bit, over random
-// bonds of both elastic models of the neck, in compression and in tension, with and without history.
+// bonds of both elastic models of the neck, in compression and in tension, with and without history
+// and damage.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -20,7 +21,7 @@ using sdem::Vec3;
 
 struct Bond {
     Vec3 d, dv, wi, wj, h;
-    double ri, rj, inv_mi, inv_mj, viscous_overlap, neck_radius;
+    double ri, rj, inv_mi, inv_mj, viscous_overlap, neck_radius, damage;
     sdem::PairParameters pp;
     sdem::NeckElasticity elasticity;
 };
@@ -38,8 +39,8 @@ Result scalar(const Bond& c, double dt) {
     Result r;
     r.h = c.h;
     sdem::rotate_history_into_plane(r.h, nrm);
-    const sdem::ContactForce f =
-        sdem::BondLaw::evaluate({c.pp, c.elasticity}, g, dt, {r.h, c.viscous_overlap, c.neck_radius});
+    const sdem::ContactForce f = sdem::BondLaw::evaluate({c.pp, c.elasticity}, g, dt,
+                                                         {r.h, c.viscous_overlap, c.neck_radius, c.damage});
     const Vec3 nxf = cross(nrm, f.tangential);
     r.f = f.tangential - f.normal_total * nrm;
     r.ti = g.di * nxf;
@@ -83,6 +84,7 @@ std::vector<Bond> random_bonds(std::size_t count) {
         c.pp.e_star = 1e11 * (0.5 + unit(rng));
         c.pp.g_star = 4e10 * (0.5 + unit(rng));
         c.pp.damping_ratio = out.size() % 5 == 0 ? 0.0 : unit(rng);
+        c.damage = out.size() % 3 == 1 ? unit(rng) : 0.0;
         c.elasticity = out.size() % 2 == 0 ? sdem::NeckElasticity::Disc : sdem::NeckElasticity::Hertz;
         out.push_back(c);
     }
@@ -109,7 +111,8 @@ TEST(BondBatch, EqualsTheScalarBondLawToTheBit) {
             b.inv_mi[l] = c.inv_mi, b.inv_mj[l] = c.inv_mj;
             b.e_star[l] = c.pp.e_star, b.g_star[l] = c.pp.g_star, b.damping_ratio[l] = c.pp.damping_ratio;
             b.disc[l] = c.elasticity == sdem::NeckElasticity::Disc ? 1.0 : 0.0;
-            b.viscous_overlap[l] = c.viscous_overlap, b.neck_radius[l] = c.neck_radius;
+            b.viscous_overlap[l] = c.viscous_overlap, b.neck_radius[l] = c.neck_radius,
+            b.damage[l] = c.damage;
             b.hx[l] = c.h.x, b.hy[l] = c.h.y, b.hz[l] = c.h.z;
         }
         sdem::evaluate_bond_batch(b, dt);

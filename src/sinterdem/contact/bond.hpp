@@ -6,7 +6,9 @@
 //   tangential:  F_t^{n+1} = F_t^n + k_t v_t dt (no slip, bonded_tangential_force) + c_t v_t,
 //                c_t = 2 ζ sqrt(m* k_t),
 // k_n = 2 E* a, k_t = 8 G* a for the disc (Boussinesq; Mindlin; Johnson, Contact Mechanics,
-// 1985, ch. 3 and 7), or Hertz–Mindlin on u − u_v. No failure criterion.
+// 1985, ch. 3 and 7), or Hertz–Mindlin on u − u_v. With a damage D (BondFailure, broken_bond.hpp)
+// the tensile F_s and the shear spring's force are scaled by (1 − D); the history keeps the
+// undamaged spring force.
 //
 // Sign convention (docs/sign-conventions.md): u > 0 in contact, du/dt = −v_n; F_n > 0 repulsive,
 // < 0 tensile when u < u_v; v_t is the motion of j relative to i at the contact point; F_t acts on i.
@@ -33,6 +35,7 @@ struct BondLaw {
         Vec3& shear_force;              // F_t spring part [N], in the tangent plane
         const double& viscous_overlap;  // u_v / (r_i + r_j)
         const double& neck_radius;      // a / (r_i + r_j)
+        double damage = 0.0;            // D of BondFailure
     };
     static constexpr std::array<HistoryField, 4> history{{{"tangential", OnSwap::Negate},
                                                           {"viscous_overlap", OnSwap::Keep},
@@ -44,12 +47,13 @@ struct BondLaw {
         const double ue = g.overlap - h.viscous_overlap * g.rsum;
         const NeckSpring bn = neck_normal_spring(p.elasticity, p.pair.e_star, g.r_star, a, ue);
         const double c_n = 2.0 * p.pair.damping_ratio * std::sqrt(g.m_star * bn.stiffness);
+        const double intact = 1.0 - h.damage;
         ContactForce f;
-        f.normal_elastic = bn.force;
-        f.normal_total = bn.force - c_n * g.vn;
+        f.normal_elastic = ue < 0.0 ? intact * bn.force : bn.force;
+        f.normal_total = f.normal_elastic - c_n * g.vn;
         const double k_t = neck_tangential_stiffness(p.elasticity, p.pair.g_star, g.r_star, a, ue);
         const Vec3 vt{g.vtx, g.vty, g.vtz};
-        f.tangential = bonded_tangential_force(k_t, vt, dt, h.shear_force) +
+        f.tangential = intact * bonded_tangential_force(k_t, vt, dt, h.shear_force) +
                        (2.0 * p.pair.damping_ratio * std::sqrt(g.m_star * k_t)) * vt;
         return f;
     }

@@ -29,19 +29,23 @@ void evaluate_bond_batch(BondBatch& b, double dt) {
         const double force = disc ? k_disc * ue : 4.0 / 3.0 * e_star * root * ue;
         const double k_n = disc ? k_disc : 2.0 * e_star * root;
         const double c_n = 2.0 * zeta * __builtin_sqrt(g.m_star * k_n);
-        const double fn = force - c_n * g.vn;
+        const double intact = 1.0 - b.damage[l];
+        const double elastic = ue < 0.0 ? intact * force : force;
+        const double fn = elastic - c_n * g.vn;
         const double k_t = 8.0 * b.g_star[l] * (disc ? a : root);
         const double kdt = k_t * dt;
         hx = hx + kdt * g.vtx;
         hy = hy + kdt * g.vty;
         hz = hz + kdt * g.vtz;
         const double c_t = 2.0 * zeta * __builtin_sqrt(g.m_star * k_t);
-        const double ftx = hx + c_t * g.vtx, fty = hy + c_t * g.vty, ftz = hz + c_t * g.vtz;
+        const double ftx = intact * hx + c_t * g.vtx, fty = intact * hy + c_t * g.vty,
+                     ftz = intact * hz + c_t * g.vtz;
         b.hx[l] = hx;
         b.hy[l] = hy;
         b.hz[l] = hz;
         store_lane_force(b, l, nx, ny, nz, fn, ftx, fty, ftz, g.di, g.dj);
-        b.fe[l] = force;
+        b.fe[l] = elastic;
+        b.fs[l] = force;
     }
 }
 

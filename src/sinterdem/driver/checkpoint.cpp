@@ -8,9 +8,7 @@
 
 #include <fmt/format.h>
 
-#include "sinterdem/contact/bond.hpp"
-#include "sinterdem/contact/hertz_mindlin.hpp"
-#include "sinterdem/contact/neck.hpp"
+#include "sinterdem/contact/laws.hpp"
 #include "sinterdem/contact/regimes.hpp"
 #include "sinterdem/core/error.hpp"
 #include "sinterdem/engine/simulation.hpp"
@@ -50,11 +48,16 @@ constexpr bool declared_by_a_law(std::string_view name) {
             if (h.name == name) return true;
         return false;
     };
-    return in(FrictionalLaw::history) || in(NeckLaw::history) || in(BondLaw::history) || in(kRegimeHistory);
+    return std::apply([&](const auto&... law) { return (in(std::decay_t<decltype(law)>::history) || ...); },
+                      PairLaws{}) ||
+           in(kRegimeHistory);
 }
-static_assert(pair_history_holds_all(FrictionalLaw::history), "a FrictionalLaw history field is not saved");
-static_assert(pair_history_holds_all(NeckLaw::history), "a NeckLaw history field is not saved");
-static_assert(pair_history_holds_all(BondLaw::history), "a BondLaw history field is not saved");
+static_assert(std::apply(
+                  [](const auto&... law) {
+                      return (pair_history_holds_all(std::decay_t<decltype(law)>::history) && ...);
+                  },
+                  PairLaws{}),
+              "a history field a law declares (contact/laws.hpp) is not in kPairFields");
 static_assert(pair_history_holds_all(kRegimeHistory), "the regime is not saved");
 static_assert(std::apply(
                   [](const auto&... f) {

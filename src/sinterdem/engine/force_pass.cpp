@@ -17,6 +17,7 @@
 
 #include "sinterdem/contact/bond.hpp"
 #include "sinterdem/contact/bond_batch.hpp"
+#include "sinterdem/contact/broken_bond.hpp"
 #include "sinterdem/contact/frictional_batch.hpp"
 #include "sinterdem/contact/geometry.hpp"
 #include "sinterdem/contact/hertz_mindlin.hpp"
@@ -96,6 +97,7 @@ double Simulation::compute_forces(bool kick, double half_dt, bool keep_pair_forc
             (neck_constants_[k].d_eff != d_eff_[k] || neck_constants_[k].activation != activation_[k]))
             neck_constants_[k] = make_neck_constants(*sintering_[k], d_eff_[k], activation_[k]);
     const NeckConstants* neck_constants = neck_constants_.data();
+    const std::size_t breaks_before = bond_breaks_.size();
 
     // Pass 1: every pair contact's force and torques into its own slots (pc_.force, pair_torques_),
     // in blocks of pairs that the threads take as they come: no pair writes another's slots, so
@@ -114,6 +116,7 @@ double Simulation::compute_forces(bool kick, double half_dt, bool keep_pair_forc
     double* const pc_elastic = pc_.normal_elastic.data();
     const std::uint8_t* const active = sintering_active_.data();
     const bool uniform_params = uniform_pair_params_;
+    const bool bonds_can_break = bonds_can_break_;
     // Blocks whose pairs are all frictional can take the vector sweep (frictional_sweep.hpp), when
     // no pair of materials sinters at this temperature.
     const bool vector_sweep =
@@ -136,9 +139,10 @@ double Simulation::compute_forces(bool kick, double half_dt, bool keep_pair_forc
 #pragma omp parallel if (n >= kParallelMin)                                                              \
     firstprivate(x, rad, inv_m, mat, partner, owner, image, shift, params, nm, neck_constants, torques,  \
                  pc_touching, pc_state, pc_tangential, pc_force, pc_elastic, active, uniform_params, dt, \
-                 vector_sweep, frictional, kin, refresh_kin, cb, contribution)
+                 vector_sweep, frictional, kin, refresh_kin, cb, contribution, bonds_can_break)
     {
         FrictionalBatch batch;
+        std::vector<BondBreak> breaks;  // this thread's, merged in pair order after the pass
         std::uint32_t batch_pair[FrictionalBatch::kSize];
         // When every pair of materials has the same parameters (one material, say) the batch's
         // parameter lanes are filled once here and never copied per contact.
@@ -181,7 +185,8 @@ double Simulation::compute_forces(bool kick, double half_dt, bool keep_pair_forc
                 pc_tangential[k] = {bonds.hx[l], bonds.hy[l], bonds.hz[l]};
                 pc_elastic[k] = bonds.fe[l];
                 pc_.normal_sintering[k] = 0.0;
-                pc_state[k] = kBond;
+                pc_state[k] = bonds_can_break ? check_bond_failure(k, owner[k], partner[k], bonds, l, breaks)
+                                              : std::uint8_t{kBond};
                 pc_touching[k] = 1;
                 torques[k] = {
                     {{bonds.tix[l], bonds.tiy[l], bonds.tiz[l]}, {bonds.tjx[l], bonds.tjy[l], bonds.tjz[l]}}};
@@ -276,6 +281,7 @@ double Simulation::compute_forces(bool kick, double half_dt, bool keep_pair_forc
                     bonds.disc[l] = sintering_[pair]->neck_elasticity == NeckElasticity::Disc ? 1.0 : 0.0;
                     bonds.viscous_overlap[l] = pc_.viscous_overlap[k];
                     bonds.neck_radius[l] = pc_.neck_radius[k];
+                    bonds.damage[l] = pc_.damage[k];
                     const Vec3& h = pc_tangential[k];
                     bonds.hx[l] = h.x;
                     bonds.hy[l] = h.y;
@@ -325,14 +331,17 @@ double Simulation::compute_forces(bool kick, double half_dt, bool keep_pair_forc
                     state == kNeck ? NeckLaw::evaluate({pp, *sintering_[pair], neck_constants[pair]}, g, dt,
                                                        {hist, pc_.viscous_overlap[k], pc_.neck_radius[k],
                                                         pc_.equilibrium[k]})
-                                   : BondLaw::evaluate({pp, sintering_[pair]->neck_elasticity}, g, dt,
-                                                       {hist, pc_.viscous_overlap[k], pc_.neck_radius[k]});
+                    : state == kBroken
+                        ? BrokenBondLaw::evaluate({pp, sintering_[pair]->neck_elasticity}, g, dt,
+                                                  {hist, pc_.viscous_overlap[k], pc_.neck_radius[k]})
+                        : BondLaw::evaluate({pp, sintering_[pair]->neck_elasticity}, g, dt,
+                                            {hist, pc_.viscous_overlap[k], pc_.neck_radius[k]});
                 const Vec3 nxf = cross(nrm, cf.tangential);
                 pc_force[k] = cf.tangential - cf.normal_total * nrm;
                 pc_elastic[k] = cf.normal_elastic;
                 pc_.normal_sintering[k] = cf.normal_sintering;
                 pc_state[k] = state;
-                pc_touching[k] = 1;
+                pc_touching[k] = state != kBroken || cf.normal_elastic > 0.0;  // open crack faces: no contact
                 torques[k] = {{g.di * nxf, g.dj * nxf}};
             }
             if (bond_count > 0) flush_bonds();
@@ -401,7 +410,16 @@ double Simulation::compute_forces(bool kick, double half_dt, bool keep_pair_forc
         // Exactly 0 unless a velocity is not finite, whatever the order of the threads' sums.
 #pragma omp atomic
         z += zt;
+        if (!breaks.empty()) {
+#pragma omp critical(sinterdem_bond_breaks)
+            bond_breaks_.insert(bond_breaks_.end(), breaks.begin(), breaks.end());
+        }
     }
+
+    // The breaks of this pass in pair order, whichever thread found them.
+    if (bonds_can_break)
+        std::sort(bond_breaks_.begin() + std::ptrdiff_t(breaks_before), bond_breaks_.end(),
+                  [](const BondBreak& a, const BondBreak& b) { return a.pair < b.pair; });
 
     // Wall reactions (deterministic sums over particles).
     for (std::size_t wl = 0; wl < nw; ++wl) {

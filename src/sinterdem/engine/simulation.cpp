@@ -43,7 +43,7 @@ const PairList& Simulation::pairs() const {
 
 int Simulation::neck_count() const {
     std::size_t c = 0;
-    for (auto s : pc_.state) c += s != kFrictional;
+    for (auto s : pc_.state) c += is_bonded(s);
     return static_cast<int>(c);
 }
 
@@ -79,6 +79,7 @@ Simulation::Simulation(const Case& c) : case_(c) {
     d_eff_.assign(std::size_t(nm_) * nm_, 0.0);
     activation_.assign(std::size_t(nm_) * nm_, 0.0);
     neck_constants_.assign(std::size_t(nm_) * nm_, NeckConstants{});
+    bond_failure_.assign(std::size_t(nm_) * nm_, BondFailure::Params{});
     for (int a = 0; a < nm_; ++a)
         for (int b = 0; b < nm_; ++b)
             if (const auto* ic = find_interaction(case_, mats[a].name, mats[b].name)) {
@@ -86,6 +87,12 @@ Simulation::Simulation(const Case& c) : case_(c) {
                 if (ic->sintering) {
                     sintering_[std::size_t(a) * nm_ + b] = &*ic->sintering;
                     neck_constants_[std::size_t(a) * nm_ + b] = make_neck_constants(*ic->sintering, 0.0, 0.0);
+                }
+                if (ic->bond && ic->sintering) {
+                    bond_failure_[std::size_t(a) * nm_ + b] = {ic->bond->tensile_strength,
+                                                               ic->bond->shear_strength,
+                                                               ic->bond->fracture_energy.value_or(0.0)};
+                    bonds_can_break_ = true;
                 }
             }
     // The most damped interaction of each material (with particles or walls): the Rayleigh bound of

@@ -24,8 +24,10 @@
 #include <string_view>
 #include <tuple>
 #include <unordered_map>
+#include <utility>
 #include <vector>
 
+#include "sinterdem/contact/broken_bond.hpp"
 #include "sinterdem/contact/law.hpp"
 #include "sinterdem/contact/pair_parameters.hpp"
 #include "sinterdem/contact/regimes.hpp"
@@ -100,6 +102,8 @@ struct PairContacts {
     // The neck has reached a_max (Eq. 8): flow stopped and F_sint = 0 for good, through any later
     // heating, cooling or bond phase (advance_neck, NeckState::equilibrium).
     std::vector<std::uint8_t> equilibrium;
+    // The damage D of a bond, 0 intact to 1 broken (BondFailure, broken_bond.hpp).
+    std::vector<double> damage;
 
     // m pairs, all fresh (zero; kFrictional is 0).
     void resize(std::size_t m);
@@ -134,7 +138,8 @@ inline constexpr auto kPairFields = std::make_tuple(
     PairField<double>{"normal_elastic", PairRole::Output, OnSwap::Keep, &PairContacts::normal_elastic},
     PairField<double>{"normal_sintering", PairRole::Output, OnSwap::Keep, &PairContacts::normal_sintering},
     PairField<double>{"viscous_overlap", PairRole::History, OnSwap::Keep, &PairContacts::viscous_overlap},
-    PairField<double>{"neck_radius", PairRole::History, OnSwap::Keep, &PairContacts::neck_radius});
+    PairField<double>{"neck_radius", PairRole::History, OnSwap::Keep, &PairContacts::neck_radius},
+    PairField<double>{"damage", PairRole::History, OnSwap::Keep, &PairContacts::damage});
 
 // Calls f(field, array) for every field of kPairFields, in its order.
 template <class Contacts, class F>
@@ -148,6 +153,19 @@ inline void PairContacts::resize(std::size_t m) {
 inline void PairContacts::size_to(std::size_t m) {
     for_each_pair_field(*this, [m](const auto&, auto& a) { a.resize(m); });
 }
+
+// A bond that broke (BondFailure) at a step: the pair's index in the pair list then, the ids and
+// case materials of i and j, the contact point on the radical plane [m], the stresses of its
+// springs then (tension-positive) [Pa] and its neck radius [m].
+struct BondBreak {
+    std::uint32_t pair = 0;
+    std::int64_t id_i = 0, id_j = 0;
+    int material_i = 0, material_j = 0;
+    Vec3 point{};
+    double normal_stress = 0.0, shear_stress = 0.0, neck_radius = 0.0;
+};
+
+struct BondBatch;
 
 // Particle–wall contacts, dense: index p * wall_count + w.
 struct WallContacts {
@@ -285,8 +303,13 @@ class Simulation {
     // plus all of the rotation [J]. A creeping (sintering) specimen moves steadily with no inertia
     // worth the name; only this part is dynamics.
     double fluctuating_kinetic_energy() const;
-    int contact_count() const;    // touching pairs + particle-wall contacts
-    int neck_count() const;       // pairs in the neck or bond regime
+    int contact_count() const;  // touching pairs + particle-wall contacts
+    int neck_count() const;     // pairs in the neck or bond regime
+    // Whether a pair of materials has an [interaction.bond] table (its bonds can break).
+    bool bonds_can_break() const { return bonds_can_break_; }
+    // The bonds that broke since the last call, in the order of the steps and of the pair list;
+    // clears them.
+    std::vector<BondBreak> take_bond_breaks() { return std::exchange(bond_breaks_, {}); }
     double solid_volume() const;  // sum of particle volumes at the current radii [m^3]
     double rve_volume() const;    // docs/design.md: walls, periodic box or bounding box [m^3]
     // Whether the RVE is the specimen's own volume now rather than the walls' space: the
@@ -359,6 +382,11 @@ class Simulation {
     // v += half_dt F/m, and then returns 0, or NaN when a velocity is not finite.
     double compute_forces(bool kick = false, double half_dt = 0.0, bool keep_pair_forces = true);
     void update_servos(double dt);
+    // The failure check of the bond of pair K (particles I, J) evaluated in lane L of B: updates
+    // its damage, and on a break clears its history, adds the break to BREAKS and returns kBroken
+    // (else kBond). Called from the force pass, per thread (engine/bond_failure.cpp).
+    std::uint8_t check_bond_failure(std::uint32_t k, std::uint32_t i, std::uint32_t j, const BondBatch& b,
+                                    int l, std::vector<BondBreak>& breaks);
     // servo_time_ = the automatic step at time_step_safety 0.2 (kServoTimeFraction), of the
     // current contacts and masses: the time the servo's gains and speed cap are set in.
     void refresh_servo_time();
@@ -387,6 +415,10 @@ class Simulation {
     std::vector<std::uint8_t> sintering_active_;
     std::vector<double> activation_;
     std::vector<double> d_eff_;
+    // Per pair of materials: the failure criterion of its bonds (tensile strength 0: none).
+    std::vector<BondFailure::Params> bond_failure_;
+    bool bonds_can_break_ = false;
+    std::vector<BondBreak> bond_breaks_;  // since take_bond_breaks
     // Per pair of materials, at d_eff_ and activation_ (compute_forces keeps it current).
     std::vector<NeckConstants> neck_constants_;
     int nm_ = 0;

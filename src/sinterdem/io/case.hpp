@@ -40,11 +40,21 @@ struct MaterialConfig {
     double poisson_ratio = 0.0;            // (-1, 0.5)
     double thermal_expansion = 0.0;        // 1/K, linear
     double reference_temperature = 293.0;  // K, > 0
+    // Transgranular failure risk (docs/cracks.md): the Weibull scale strength at the reference
+    // volume [Pa], the Weibull modulus and the reference volume [m^3].
+    std::optional<double> tensile_strength, weibull_modulus, weibull_reference_volume;
 };
 
 // [interaction.sintering]: the parameters of the neck laws (contact/sintering_parameters.hpp),
 // which the reader fills in directly.
 using SinteringConfig = SinteringParameters;
+
+// [interaction.bond]: the failure of the pair's bonds (contact/broken_bond.hpp, docs/cracks.md).
+struct BondStrengthConfig {
+    double tensile_strength = std::numeric_limits<double>::infinity();  // Pa on pi a^2, > 0
+    double shear_strength = std::numeric_limits<double>::infinity();    // Pa on pi a^2, > 0
+    std::optional<double> fracture_energy;                              // J/m^2, > 0: softening
+};
 
 struct InteractionConfig {
     std::string material_a, material_b;   // unordered pair, names of [[material]] entries
@@ -52,6 +62,7 @@ struct InteractionConfig {
     std::optional<double> restitution;    // (0, 1]; exactly one of restitution / damping_ratio
     std::optional<double> damping_ratio;  // >= 0
     std::optional<SinteringConfig> sintering;
+    std::optional<BondStrengthConfig> bond;
 };
 
 // One particle of a particle file (or of a generated specimen).

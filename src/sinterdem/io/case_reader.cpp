@@ -109,6 +109,11 @@ void Parser::materials(const Section& root) {
             fail(key_line(s, "name"), s.key("name"),
                  fmt::format("the material name '{}' is used twice", m.name));
         read_keys(s, table, m, -1, {"name"});
+        for (const char* key : {"weibull_modulus", "weibull_reference_volume"})
+            if (s.table->contains(key) && !m.tensile_strength)
+                fail(key_line(s, key), s.key(key),
+                     "a Weibull parameter needs the material's tensile_strength; give tensile_strength "
+                     "(Pa) or leave it out");
         c_.materials.push_back(std::move(m));
     }
 }
@@ -172,6 +177,16 @@ void Parser::interactions(const Section& root) {
             fail(s.line, s.key("restitution"),
                  "expected exactly one of restitution (in (0, 1]) and damping_ratio (>= 0), got neither");
         if (auto st = subtable(s, "sintering", expected(table, "sintering"))) ia.sintering = sintering(*st);
+        if (auto st = subtable(s, "bond", expected(table, "bond"))) {
+            if (!ia.sintering)
+                fail(st->line, s.key("bond"),
+                     "a pair's bonds come from its necks: [interaction.bond] needs [interaction.sintering]");
+            const auto& bond_table = schema::bond_schema();
+            check_keys(*st, bond_table);
+            BondStrengthConfig b;
+            read_keys(*st, bond_table, b);
+            ia.bond = b;
+        }
         c_.interactions.push_back(std::move(ia));
     }
 }

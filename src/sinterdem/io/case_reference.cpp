@@ -259,6 +259,8 @@ std::string case_reference_markdown() {
     md += std::string(kInteraction) + rows(interaction_schema());
     md += "\n### `[interaction.sintering]` (optional: this pair sinters)\n\n";
     md += "The sintering model is described in docs/sintering.md.\n\n" + rows(sintering_schema());
+    md += "\n### `[interaction.bond]` (optional: this pair's bonds can break)\n\n";
+    md += "The failure model is described in docs/cracks.md.\n\n" + rows(bond_schema());
     md += "\n## `[particles]`\n\n" + std::string(kParticles) + rows(particles_schema());
     md += "\n### `[particles.generate]`\n\nHow the specimen is built: docs/specimen-generation.md.\n\n" +
           rows(generate_schema());

@@ -189,48 +189,76 @@ const Table<DomainConfig>& domain_schema() {
 
 const Table<MaterialConfig>& material_schema() {
     using C = MaterialConfig;
-    static const Table<C> t{"material",
-                            "[[material]]",
-                            {
-                                {.name = "name",
-                                 .kind = Kind::String,
-                                 .required = true,
-                                 .expected = "a non-empty string",
-                                 .member = &C::name,
-                                 .doc = "unique; no control characters, no leading or trailing blank"},
-                                {.name = "density",
-                                 .required = true,
-                                 .expected = "a finite number > 0 (kg/m^3)",
-                                 .check = positive_finite,
-                                 .member = &C::density,
-                                 .unit = "kg/m³",
-                                 .doc = "> 0"},
-                                {.name = "young_modulus",
-                                 .required = true,
-                                 .expected = "a number > 0 (Pa; inf for a rigid body)",
-                                 .check = positive,
-                                 .member = &C::young_modulus,
-                                 .unit = "Pa",
-                                 .doc = "> 0; `inf` = rigid (walls only)"},
-                                {.name = "poisson_ratio",
-                                 .required = true,
-                                 .expected = "a number in (-1, 0.5)",
-                                 .check = [](double v) { return v > -1.0 && v < 0.5; },
-                                 .member = &C::poisson_ratio,
-                                 .doc = "(−1, 0.5)"},
-                                {.name = "thermal_expansion",
-                                 .expected = "a finite number (1/K)",
-                                 .check = any_finite,
-                                 .member = &C::thermal_expansion,
-                                 .unit = "1/K",
-                                 .doc = "linear: `r(T) = r0 (1 + α (T − reference_temperature))`"},
-                                {.name = "reference_temperature",
-                                 .expected = "a finite number > 0 (K)",
-                                 .check = positive_finite,
-                                 .member = &C::reference_temperature,
-                                 .unit = "K",
-                                 .doc = "> 0; particle-file radii are at this temperature"},
-                            }};
+    static const Table<C> t{
+        "material",
+        "[[material]]",
+        {
+            {.name = "name",
+             .kind = Kind::String,
+             .required = true,
+             .expected = "a non-empty string",
+             .member = &C::name,
+             .doc = "unique; no control characters, no leading or trailing blank"},
+            {.name = "density",
+             .required = true,
+             .expected = "a finite number > 0 (kg/m^3)",
+             .check = positive_finite,
+             .member = &C::density,
+             .unit = "kg/m³",
+             .doc = "> 0"},
+            {.name = "young_modulus",
+             .required = true,
+             .expected = "a number > 0 (Pa; inf for a rigid body)",
+             .check = positive,
+             .member = &C::young_modulus,
+             .unit = "Pa",
+             .doc = "> 0; `inf` = rigid (walls only)"},
+            {.name = "poisson_ratio",
+             .required = true,
+             .expected = "a number in (-1, 0.5)",
+             .check = [](double v) { return v > -1.0 && v < 0.5; },
+             .member = &C::poisson_ratio,
+             .doc = "(−1, 0.5)"},
+            {.name = "thermal_expansion",
+             .expected = "a finite number (1/K)",
+             .check = any_finite,
+             .member = &C::thermal_expansion,
+             .unit = "1/K",
+             .doc = "linear: `r(T) = r0 (1 + α (T − reference_temperature))`"},
+            {.name = "reference_temperature",
+             .expected = "a finite number > 0 (K)",
+             .check = positive_finite,
+             .member = &C::reference_temperature,
+             .unit = "K",
+             .doc = "> 0; particle-file radii are at this temperature"},
+            {.name = "tensile_strength",
+             .expected = "a number > 0 (Pa; inf: never)",
+             .check = positive,
+             .member = &C::tensile_strength,
+             .write = Write::WhenSet,
+             .unit = "Pa",
+             .doc = "> 0: a particle's (transgranular) strength σ_0 at the reference volume; "
+                    "a particle is flagged cracked when the largest principal value of its "
+                    "stress exceeds its own strength (docs/cracks.md)",
+             .fallback = "no particle cracks"},
+            {.name = "weibull_modulus",
+             .expected = "a finite number > 0",
+             .check = positive_finite,
+             .member = &C::weibull_modulus,
+             .write = Write::WhenSet,
+             .doc = "m > 0: each particle draws its strength σ_0 ((V_0/V) (−ln U))^(1/m), "
+                    "U uniform from the seed and its id (docs/cracks.md)",
+             .fallback = "every particle has σ_0"},
+            {.name = "weibull_reference_volume",
+             .expected = "a finite number > 0 (m^3)",
+             .check = positive_finite,
+             .member = &C::weibull_reference_volume,
+             .write = Write::WhenSet,
+             .unit = "m³",
+             .doc = "V_0 > 0 of the Weibull strength; V is the particle's volume at the "
+                    "reference temperature",
+             .fallback = "V_0 = V (no size effect)"},
+        }};
     return t;
 }
 
@@ -277,6 +305,46 @@ const Table<InteractionConfig>& interaction_schema() {
              .write = Write::Hand,
              .doc = "this pair sinters (`[interaction.sintering]`)",
              .fallback = "none"},
+            {.name = "bond",
+             .kind = Kind::Table,
+             .expected = "a table [interaction.bond]",
+             .hand_read = true,
+             .write = Write::Hand,
+             .doc = "the pair's bonds can break (`[interaction.bond]`)",
+             .fallback = "none"},
+        }};
+    return t;
+}
+
+const Table<BondStrengthConfig>& bond_schema() {
+    using C = BondStrengthConfig;
+    static const Table<C> t{
+        "interaction.bond",
+        "[interaction.bond]",
+        {
+            {.name = "tensile_strength",
+             .expected = "a number > 0 (Pa; inf: never in tension)",
+             .check = positive,
+             .member = &C::tensile_strength,
+             .unit = "Pa",
+             .doc = "σ_t > 0 on the neck area π a²: a bond fails when its spring's tensile stress reaches it",
+             .fallback = "inf"},
+            {.name = "shear_strength",
+             .expected = "a number > 0 (Pa; inf: never in shear)",
+             .check = positive,
+             .member = &C::shear_strength,
+             .unit = "Pa",
+             .doc = "τ_s > 0 on π a²: a bond fails when its shear spring's stress reaches it",
+             .fallback = "inf"},
+            {.name = "fracture_energy",
+             .expected = "a finite number > 0 (J/m^2)",
+             .check = positive_finite,
+             .member = &C::fracture_energy,
+             .write = Write::WhenSet,
+             .unit = "J/m²",
+             .doc = "G_f > 0: past its strength the bond softens linearly and breaks after taking G_f π a² "
+                    "of work (docs/cracks.md)",
+             .fallback = "brittle: breaks at its strength"},
         }};
     return t;
 }
@@ -356,16 +424,14 @@ const Table<SinteringConfig>& sintering_schema() {
                  "for "
                  "equal spheres; `\"min\"` is r_min as in the authors' code (docs/sintering.md, \"The radius "
                  "in "
-                 "Eq. 7\")",
-             .added = true},
+                 "Eq. 7\")"},
             {.name = "tangential_viscosity_ratio",
              .expected = "a finite number >= 0",
              .check = non_negative_finite,
              .member = &C::tangential_viscosity_ratio,
              .doc =
                  "η_t ≥ 0 of a neck's viscous shear law F_t = −η_t π a² (2R*)² / (8 D_eff) v_t, as in MUSEN "
-                 "(docs/sintering-model.md, B.2)",
-             .added = true},
+                 "(docs/sintering-model.md, B.2)"},
             {.name = "neck_elasticity",
              .kind = Kind::Choice,
              .options = {"disc", "hertz"},
@@ -377,8 +443,7 @@ const Table<SinteringConfig>& sintering_schema() {
                  "disc of the neck radius a, k_n = 2 E* a and k_t = 8 G* a; `\"hertz\"`, the paper's Hertz "
                  "spring on the elastic overlap x = u − u_v with Mindlin's matching shear spring, "
                  "k_n = 2 E* sqrt(R* |x|) and k_t = 8 G* sqrt(R* |x|) (docs/sintering.md, \"One elastic "
-                 "neck\")",
-             .added = true},
+                 "neck\")"},
             {.name = "activation_range",
              .expected = "a finite number >= 0 (K)",
              .check = non_negative_finite,
@@ -387,8 +452,7 @@ const Table<SinteringConfig>& sintering_schema() {
              .doc =
                  "ΔT ≥ 0: above `onset_temperature` the neck's D_eff and F_sint rise with the smoothstep of "
                  "(T − T_on)/ΔT and hold as printed from T_on + ΔT; 0 switches them on at the onset at once "
-                 "(docs/sintering.md, \"Activation\")",
-             .added = true},
+                 "(docs/sintering.md, \"Activation\")"},
         }};
     return t;
 }

@@ -140,6 +140,7 @@ const Table<DomainConfig>& domain_schema();
 const Table<MaterialConfig>& material_schema();
 const Table<InteractionConfig>& interaction_schema();
 const Table<SinteringConfig>& sintering_schema();
+const Table<BondStrengthConfig>& bond_schema();
 const Table<ParticlesConfig>& particles_schema();
 const Table<GenerateConfig>& generate_schema();
 const Table<PhaseConfig>& phase_schema();

@@ -255,6 +255,11 @@ std::string case_to_toml(const Case& c) {
         t.insert("materials", toml::array{ia.material_a, ia.material_b});
         write_keys(t, schema::interaction_schema(), ia);
         if (ia.sintering) t.insert("sintering", sintering_table(*ia.sintering));
+        if (ia.bond) {
+            toml::table b;
+            write_keys(b, schema::bond_schema(), *ia.bond);
+            t.insert("bond", std::move(b));
+        }
         interactions.push_back(std::move(t));
     }
     if (!interactions.empty()) root.insert("interaction", std::move(interactions));
