@@ -5,6 +5,7 @@
 // checkpoint.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <csignal>
 #include <filesystem>
 #include <fstream>
@@ -386,3 +387,90 @@ TEST_F(Resume, EveryFileOfARunIsInTheManifestAndNoTemporaryIsLeft) {
 }
 
 }  // namespace
+
+namespace {
+
+// A bonded simple cubic lattice of 27 NiAl spheres in a periodic box (tests/physics/test_cracks.cpp):
+// sintered at 1400 °C, then cooled so that its bonds, in uniform tension, break.
+constexpr const char* kCrackCase = R"([simulation]
+time_step = 0.05
+mass_scaling = "auto"
+[domain]
+min = [0.0, 0.0, 0.0]
+max = [2.9925e-5, 2.9925e-5, 2.9925e-5]
+periodic = [true, true, true]
+[[material]]
+name = "NiAl"
+density = 5910.0
+young_modulus = 183e9
+poisson_ratio = 0.34
+thermal_expansion = 11.5e-6
+reference_temperature = 1673.0
+tensile_strength = 0.5e6
+[[interaction]]
+materials = ["NiAl", "NiAl"]
+friction = 0.3
+damping_ratio = 0.3
+[interaction.sintering]
+onset_temperature = 1273.0
+atomic_volume = 1.20e-29
+diffusion_prefactor = 2.55e-5
+activation_enthalpy = 185e3
+grain_boundary_width = 0.5e-9
+dihedral_angle = 147.0
+driving_force = false
+[interaction.bond]
+tensile_strength = 50e6
+[particles]
+file = "lattice.csv"
+[[stage]]
+name = "sinter"
+duration = 100.0
+temperature = 1673.0
+[[stage]]
+name = "cool"
+duration = 100.0
+temperature = [1673.0, 1200.0]
+[output]
+history_every = 1.0
+)";
+
+}  // namespace
+
+TEST_F(Resume, CracksOfAResumedRunAreThoseOfAnUninterruptedOne) {
+    {
+        std::ofstream p(dir_ / "lattice.csv");
+        p << "id,material,x,y,z,radius\n";
+        const double d = 2.9925e-5 / 3.0;
+        int id = 0;
+        for (int iz = 0; iz < 3; ++iz)
+            for (int iy = 0; iy < 3; ++iy)
+                for (int ix = 0; ix < 3; ++ix)
+                    p << ++id << ",NiAl," << (ix + 0.5) * d << "," << (iy + 0.5) * d << "," << (iz + 0.5) * d
+                      << ",5e-6\n";
+    }
+    write_case("case.toml", kCrackCase);
+    const fs::path ref = dir_ / "reference", two = dir_ / "two", out = dir_ / "killed";
+    ASSERT_EQ(run(run_args(ref)).code, 0);
+    std::vector<std::string> args = run_args(two);
+    args.back() = "2";  // --threads 2
+    ASSERT_EQ(run(args).code, 0);
+    bool done = false;
+    for (int attempt = 0; attempt < 3 && !done; ++attempt)
+        done = kill_and_resume(
+            out, [](const sdem::Checkpoint& cp) { return cp.runner.stage == 0 && cp.runner.stage_finished; });
+    ASSERT_TRUE(done) << "the run always finished before its stage-end checkpoint was seen";
+    const std::string cracks = cmd::read_text(ref / "cracks.csv");
+    EXPECT_GT(std::count(cracks.begin(), cracks.end(), '\n'), 81) << "the bonds and some particles fail";
+    for (const fs::path& other : {two, out}) {
+        for (const char* f : {"cracks.csv", "history.csv", "snapshots/cool/broken_bonds.vtu"})
+            EXPECT_TRUE(cmd::read_text(ref / f) == cmd::read_text(other / f)) << f << " of " << other;
+        const auto counts = [](const fs::path& dir) {
+            return nlohmann::json::parse(cmd::read_text(dir / "summary.json"))["cracks"].dump();
+        };
+        EXPECT_EQ(counts(ref), counts(other));
+    }
+    const nlohmann::json c = nlohmann::json::parse(cmd::read_text(ref / "summary.json"))["cracks"];
+    EXPECT_EQ(c["cool"]["neck"]["NiAl-NiAl"], 81);
+    EXPECT_EQ(c["sinter"]["neck"]["NiAl-NiAl"], 0);
+}

@@ -4,7 +4,7 @@ each study (studies/) in between."""
 import os
 import sys
 
-from . import PROG, run_plots
+from . import PROG, cracks, run_plots
 from .files import Plots, manifest_add, refuse_foreign_report, write_text_atomically
 from .rundir import Run
 from .sections import elastic_section, identity_section, neck_section, particle_section, stages_section
@@ -18,7 +18,7 @@ def make_report(folder):
     run = Run(folder)
     plots = Plots(folder)
     skipped = []
-    figures = list(run_plots.FIGURES) + [p for study in STUDIES for p in study.PLOTS]
+    figures = list(run_plots.FIGURES) + list(cracks.PLOTS) + [p for study in STUDIES for p in study.PLOTS]
     for what, fn in figures:
         why = fn(run, plots)
         if why:
@@ -29,7 +29,11 @@ def make_report(folder):
              identity_section(run), "", stages_section(run), ""]
     for study in STUDIES:
         parts += study.sections(run) + [""]
-    parts += [particle_section(run), "", neck_section(run), "", elastic_section(run), "", "## Plots", ""]
+    parts += [particle_section(run), "", neck_section(run), "", elastic_section(run), ""]
+    crack_text = cracks.section(run)
+    if crack_text:
+        parts += crack_text + [""]
+    parts += ["## Plots", ""]
     for path, caption in plots.written:
         parts += [f"- {caption}: `{path}`", "", f"  ![{caption}]({path})", ""]
     for path, caption in plots.kept:

@@ -77,6 +77,7 @@ int Runner::run() {
         error_ = e.what();
         try {
             history_.flush();
+            cracks_.flush();
             track_.flush();
             write_summary();
         } catch (const std::exception&) {
@@ -128,12 +129,14 @@ int Runner::run_stages() {
         if (cs.output.snapshots) snapshots_[stage.name] = write_snapshot(folder_, sim_, stage.name);
         if (probe_stage_ && *probe_stage_ == k) effective_elastic_ = elastic_probe_json(stage.name);
         history_.flush();
+        cracks_.flush();
         track_.flush();
         write_summary();
         save_checkpoint(k, true);
         if (const int signal = pending_interrupt()) return interrupted(signal);
     }
     history_.close();
+    cracks_.close();
     track_.close();
     status_ = "completed";
     write_summary();
@@ -154,6 +157,7 @@ int Runner::run_stage(std::size_t k, double t_end) {
         const bool last = remaining <= dt_ * (1.0 + 1e-6);
         const double step = last ? remaining : dt_;
         sim_.advance(step, keeps_pair_forces(last));  // throws RuntimeFailure on a non-finite state
+        if (cracks_.enabled()) cracks_.record_bonds(sim_);
         if (last) sim_.set_time(t_end);
         if (sim_.steps() % std::uint64_t(cs.output.track_every) == 0) write_track_rows();
         if (history_due(sim_.time()) && !last) write_history_row();
@@ -232,6 +236,7 @@ int Runner::interrupted(int signal) {
     status_ = "interrupted";
     interrupted_by_ = interrupt_name(signal);
     history_.flush();
+    cracks_.flush();
     track_.flush();
     write_summary();
     fmt::print(stderr,

@@ -17,6 +17,7 @@
 
 #include "sinterdem/core/interrupt.hpp"
 #include "sinterdem/driver/checkpoint.hpp"
+#include "sinterdem/driver/cracks.hpp"
 #include "sinterdem/driver/run.hpp"
 #include "sinterdem/engine/simulation.hpp"
 #include "sinterdem/io/case.hpp"
@@ -171,6 +172,7 @@ class Runner {
     RunOptions options_;
     RunFolder folder_;
     Simulation sim_;
+    CrackLog cracks_{sim_.config()};  // cracks.csv, broken_bonds, summary.json "cracks"
     std::uint64_t fingerprint_ = 0;
     bool resumed_ = false;
     RunnerState resume_;  // where a resumed run continues
@@ -181,6 +183,7 @@ class Runner {
     std::string status_ = "running", interrupted_by_, error_;
     std::string restored_case_;  // case.toml to write again on resume (it was deleted), or empty
     AppendLog history_, track_;
+    nlohmann::json cracks_state_;  // the checkpoint's record of the cracks (resume)
     std::vector<std::int64_t> track_ids_;
     nlohmann::json snapshots_ = nlohmann::json::object();
     nlohmann::json specimen_;

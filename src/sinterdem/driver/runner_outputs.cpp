@@ -61,6 +61,11 @@ void Runner::open_logs() {
         "unbalanced_force_ratio";
     for (const auto& w : sim_.walls()) header += fmt::format(",{}_pressure,{}_position", w.name, w.name);
     header += ",rve";
+    if (cracks_.enabled()) {
+        header += ",broken_bonds";
+        folder_.record("cracks.csv");
+        cracks_.open(folder_.path("cracks.csv"));
+    }
     folder_.record("history.csv");
     history_.open(folder_.path("history.csv"), header);
     if (!track_ids_.empty()) {
@@ -106,6 +111,10 @@ void Runner::write_history_row() {
     }
     // Which volume relative_density and the stresses of the row use.
     csv_append(row, std::string_view(sim_.rve_is_specimen() ? "specimen" : "walls"));
+    if (cracks_.enabled()) {
+        cracks_.check_particles(sim_);
+        csv_append(row, cracks_.broken_bonds());
+    }
     row += '\n';
     history_.append(row);
     check_plausibility();
@@ -190,6 +199,7 @@ void Runner::write_summary() {
     j["snapshots"] = snapshots_.is_null() ? nlohmann::json::object() : snapshots_;
     if (!specimen_.is_null()) j["specimen"] = specimen_;
     if (!effective_elastic_.is_null()) j["effective_elastic"] = effective_elastic_;
+    if (cracks_.enabled()) j["cracks"] = cracks_.summary();
     // "running" while stages remain, then "completed", "interrupted" or "failed".
     j["status"] = status_;
     if (!interrupted_by_.empty()) j["interrupted_by"] = interrupted_by_;

@@ -40,6 +40,10 @@ void Runner::save_checkpoint(std::size_t stage, bool finished) {
     outputs["walls_off_target"] = walls_off_target_;
     outputs["plausibility"] = plausibility_;
     if (!effective_elastic_.is_null()) outputs["effective_elastic"] = effective_elastic_;
+    if (cracks_.enabled()) {
+        cracks_.flush();
+        outputs["cracks"] = cracks_.state();
+    }
     r.outputs_json = outputs.dump();
     const std::string bytes = encode_checkpoint(sim_, r, fingerprint_);
     std::filesystem::create_directories(folder_.path("checkpoint"));
@@ -80,6 +84,8 @@ void Runner::restore(const Checkpoint& cp) {
     walls_off_target_ = outputs.value("walls_off_target", nlohmann::json::array());
     plausibility_ = outputs.value("plausibility", nlohmann::json());
     effective_elastic_ = outputs.value("effective_elastic", nlohmann::json());
+    cracks_state_ = outputs.value("cracks", nlohmann::json::object());
+    cracks_.restore(cracks_state_);
     resume_ = r;
     resumed_ = true;
     have_checkpoint_ = true;
@@ -88,6 +94,11 @@ void Runner::restore(const Checkpoint& cp) {
 }
 
 void Runner::reopen_logs() {
+    if (cracks_.enabled()) {
+        folder_.record("cracks.csv");
+        cracks_.reopen_for_resume(folder_.path("cracks.csv"),
+                                  cracks_state_.value("bytes", std::uintmax_t{0}));
+    }
     folder_.record("history.csv");
     history_.reopen_for_resume(folder_.path("history.csv"), resume_.history_bytes);
     if (!track_ids_.empty()) {

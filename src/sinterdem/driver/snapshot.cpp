@@ -108,8 +108,16 @@ nlohmann::json write_snapshot(RunFolder& folder, const Simulation& sim, const st
         n_tot{"sigma_total", 1, {}};
     // necks.vtu's population: the NeckPopulation code, 1 active, 2 equilibrium, 3 bond.
     VtuIntField n_pop{"population", 1, {}};
+    // Broken bonds (docs/cracks.md), as lines of their own in broken_bonds.vtu.
+    std::vector<std::array<std::int64_t, 2>> broken;
+    VtuField b_a{"neck_radius", 1, {}};
     for (std::size_t k = 0; k < pl.size(); ++k) {
-        if (pc.state[k] == kFrictional) continue;
+        if (pc.state[k] == kBroken) {
+            const std::size_t a = pl.owner[k], b = pl.partner[k];
+            broken.push_back({static_cast<std::int64_t>(rank[a]), static_cast<std::int64_t>(rank[b])});
+            b_a.values.push_back(pc.neck_radius[k] * (p.radius[a] + p.radius[b]));
+        }
+        if (!is_bonded(pc.state[k])) continue;
         const std::size_t a = pl.owner[k], b = pl.partner[k];
         const double r = pc.neck_radius[k] * (p.radius[a] + p.radius[b]), area = kPi * r * r;
         const double s_sint = pc.normal_sintering[k] / area, s_ve = -pc.normal_elastic[k] / area;
@@ -136,6 +144,7 @@ nlohmann::json write_snapshot(RunFolder& folder, const Simulation& sim, const st
     }
     write("necks.csv", necks);
     write("necks.vtu", lines_vtu(points, lines, {n_a, n_sint, n_ve, n_tot}, {n_pop}));
+    if (sim.bonds_can_break()) write("broken_bonds.vtu", lines_vtu(points, broken, {b_a}, {}));
 
     const MacroStress ms = rve_stress_from_contacts(sim);
     nlohmann::json snap;
