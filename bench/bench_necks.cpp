@@ -1,7 +1,8 @@
 // Cost of a sintering neck against a frictional contact, through the engine: the same periodic
 // FCC packing of NiAl spheres (12 contacts each, 0.5 % overlap), stepped at 293 K (frictional
 // Kelvin-Voigt + Mindlin contacts) and at 1673 K (every contact a Maxwell neck with the sintering
-// force, paper Table 1 data), and at 1000 K after sintering (cohesive bonds). Reports
+// force, paper Table 1 data), and at 1000 K after sintering (cohesive bonds), also with a failure
+// criterion that never fires (infinite strengths: the cost of the check, docs/cracks.md). Reports
 // particle-steps per second (on CPU time); the neck/frictional ratio of the times is the neck's
 // cost. "necks" counts the pairs in the neck or bond regime (neck_count()).
 //
@@ -72,9 +73,10 @@ sdem::Case fcc_case(int cells, double temperature) {
 }
 
 // state.range(0): FCC cells per side (4 particles each); the temperature picks the regime.
-void run(benchmark::State& state, double temperature, bool cool_to_bonds) {
+void run(benchmark::State& state, double temperature, bool cool_to_bonds, bool failure_check = false) {
     const int cells = static_cast<int>(state.range(0));
     sdem::Case c = fcc_case(cells, temperature);
+    if (failure_check) c.interactions[0].bond = sdem::BondStrengthConfig{};  // inf, inf: never breaks
     if (cool_to_bonds) {
         sdem::StageConfig cool = c.stages[0];
         cool.name = "bonded";
@@ -119,11 +121,15 @@ void BM_Neck(benchmark::State& state) {
 void BM_Bond(benchmark::State& state) {
     run(state, 1673.0, true);
 }
+void BM_BondWithFailureCheck(benchmark::State& state) {
+    run(state, 1673.0, true, true);
+}
 
 }  // namespace
 
 BENCHMARK(BM_Frictional)->Arg(12)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_Neck)->Arg(12)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_Bond)->Arg(12)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_BondWithFailureCheck)->Arg(12)->Unit(benchmark::kMillisecond);
 
 BENCHMARK_MAIN();
