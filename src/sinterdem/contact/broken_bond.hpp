@@ -61,6 +61,10 @@ struct BondFailure {
         const double area = kPi * a_radius * a_radius;
         return {-fn / area, norm(ft) / area};
     }
+    // Whether the stresses S reach a strength (only then can the damage grow).
+    static bool reaches_strength(const Params& p, const Stresses& s) {
+        return std::max(std::max(s.normal, 0.0) / p.tensile_strength, s.shear / p.shear_strength) >= 1.0;
+    }
     // The damage after a step in which the undamaged springs (stiffness K_N, K_T) of a bond of
     // radius A_RADIUS carry the stresses S; H holds the damage so far. Returns whether it broke.
     static bool update(const Params& p, const Stresses& s, double a_radius, double k_n, double k_t,

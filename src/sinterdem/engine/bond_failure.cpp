@@ -13,10 +13,12 @@ std::uint8_t Simulation::check_bond_failure(std::uint32_t k, std::uint32_t i, st
     const std::size_t pair = std::size_t(p_.material[i]) * nm_ + p_.material[j];
     const BondFailure::Params& strength = bond_failure_[pair];
     if (!(strength.tensile_strength > 0.0)) return kBond;
-    const double rsum = b.ri[l] + b.rj[l], dist = std::sqrt(b.dist2[l]);
-    const double a = b.neck_radius[l] * rsum, ue = rsum - dist - b.viscous_overlap[l] * rsum;
+    const double rsum = b.ri[l] + b.rj[l];
+    const double a = b.neck_radius[l] * rsum;
     const Vec3 shear{b.hx[l], b.hy[l], b.hz[l]};
     const BondFailure::Stresses s = BondFailure::stresses(b.fs[l], shear, a);
+    if (!BondFailure::reaches_strength(strength, s)) return kBond;
+    const double dist = std::sqrt(b.dist2[l]), ue = rsum - dist - b.viscous_overlap[l] * rsum;
     const NeckElasticity model = sintering_[pair]->neck_elasticity;
     const double r_star = b.ri[l] * b.rj[l] / rsum;
     const PairParameters& pp = pair_params_[pair];
