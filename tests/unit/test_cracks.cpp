@@ -41,8 +41,8 @@ sdem::PairParameters pair_parameters(double friction = 0.3) {
 sdem::PairKinematics kinematics(double u, double y, const Vec3& v) {
     const Vec3 d{2.0 * kR - u, y, 0.0};
     const double m = 1.0 / kMass;
-    return sdem::pair_kinematics(d.x, d.y, d.z, sdem::norm2(d), kR, kR, v.x, v.y, v.z, 0, 0, 0, 0, 0, 0, m,
-                                 m);
+    return sdem::pair_kinematics(d.x, d.y, d.z, sdem::norm2(d), kR, kR, v.x, v.y, v.z, 0.0, 0.0, 0.0, 0.0,
+                                 0.0, 0.0, m, m);
 }
 
 struct Pull {
