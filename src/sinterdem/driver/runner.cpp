@@ -9,6 +9,7 @@
 #include "sinterdem/core/error.hpp"
 #include "sinterdem/driver/plausibility.hpp"
 #include "sinterdem/driver/snapshot.hpp"
+#include "sinterdem/driver/time_step_control.hpp"
 #include "sinterdem/generate/specimen.hpp"
 
 namespace sdem {
@@ -173,57 +174,10 @@ int Runner::run_stage(std::size_t k, double t_end) {
 }
 
 void Runner::refresh_time_step() {
-    // Before the first step, "auto" mass scaling fits the masses to the contacts the given step is
-    // about to see (it chose them from the Rayleigh step alone, before any contact).
-    if (explicit_dt_ > 0.0 && sim_.steps() == 0 && sim_.mass_scaling_auto()) sim_.adapt_mass_scaling();
-    const Simulation::TimeStepBounds b = sim_.time_step_bounds();
-    if (explicit_dt_ > 0.0)
-        check_given_step(b);
-    else if (dt_ > b.stability)
-        throw RuntimeFailure(fmt::format(
-            "the time step {:.6g} s exceeds the stability limit {:.6g} s of the contacts of particle {} at t "
-            "= "
-            "{} s (step {}): the contacts stiffened faster than the automatic time step follows; lower "
-            "time_step_safety",
-            dt_, b.stability, b.particle, sim_.time(), sim_.steps()));
-    // "auto" mass scaling follows the stiffness, so the step stays at its target.
-    Simulation::TimeStepBounds now = b;
-    if (sim_.mass_scaling_auto()) {
-        sim_.adapt_mass_scaling();
-        now = sim_.time_step_bounds();
-    }
+    dt_ = refreshed_time_step(sim_, dt_, explicit_dt_, warned_above_bound_);
     if (explicit_dt_ > 0.0) return;
-    dt_ = now.automatic(sim_.config().simulation.time_step_safety);
     min_dt_ = std::min(min_dt_, dt_);
     max_dt_ = std::max(max_dt_, dt_);
-}
-
-void Runner::check_given_step(const Simulation::TimeStepBounds& b) {
-    if (sim_.steps() > 0 && dt_ <= b.stability) return;
-    const auto& cs = sim_.config();
-    const Simulation::NetworkStability net = sim_.network_stability(dt_);
-    const std::string where =
-        input_error_message(cs.path, cs.line_of("simulation.time_step"), "simulation.time_step", "");
-    if (dt_ > net.critical_step)
-        throw RuntimeFailure(fmt::format(
-            "{}the time step {:.6g} s exceeds the stability limit {:.6g} s of the contact network at t = {} "
-            "s "
-            "(step {}): a mode of its springs and dashpots, largest at particle {}, with omega^2 = {:.4g} "
-            "1/s^2 and gamma = {:.4g} 1/s (Rayleigh quotients) grows at any step above "
-            "2/(sqrt(omega^2 + gamma^2) + gamma) (docs/design.md, \"Time step\"); give a smaller "
-            "[simulation] time_step",
-            where, dt_, net.critical_step, sim_.time(), sim_.steps(), net.particle, net.omega2, net.gamma));
-    if (dt_ > b.stability && !warned_above_bound_) {
-        warned_above_bound_ = true;
-        fmt::print(
-            stderr,
-            "sinterdem: WARNING: {}the time step {:.6g} s exceeds the damped Gershgorin bound {:.6g} s of "
-            "the contacts of particle {} at t = {} s (step {}), which is conservative, but not the "
-            "stability limit {:.6g} s of the contact network (docs/design.md, \"Time step\"); it is "
-            "kept, and the network is examined at every re-evaluation while the step exceeds the "
-            "bound\n",
-            where, dt_, b.stability, b.particle, sim_.time(), sim_.steps(), net.critical_step);
-    }
 }
 
 bool Runner::step_beyond_limit() const {

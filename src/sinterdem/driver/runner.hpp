@@ -85,7 +85,6 @@ class Runner {
     // (Simulation::network_stability, docs/design.md "Time step"). The network is examined before
     // the first step and whenever the step exceeds the damped Gershgorin bound B; a step above B
     // that the network keeps gets one warning.
-    void check_given_step(const Simulation::TimeStepBounds& b);
     // Whether the step in use is beyond the stability limit of the contacts as they are now (the
     // limit refresh_time_step refuses).
     bool step_beyond_limit() const;
@@ -190,7 +189,7 @@ class Runner {
     std::optional<std::size_t> probe_stage_;  // [output] elastic_probe: after this stage
     nlohmann::json effective_elastic_;
     double explicit_dt_ = 0.0, dt_ = 0.0, min_dt_ = 0.0, max_dt_ = 0.0;
-    bool warned_above_bound_ = false;  // the warning of check_given_step is given
+    bool warned_above_bound_ = false;  // the warning for a given step above the bound is given
     double total_duration_ = 0.0, history_every_ = 0.0, next_history_ = 0.0, last_progress_ = 0.0;
     bool is_tty_ = false;
     double max_ratio_ = 0.0, max_unbalanced_ = 0.0, stage_max_ratio_ = 0.0, stage_max_unbalanced_ = 0.0;

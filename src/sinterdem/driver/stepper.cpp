@@ -8,6 +8,7 @@
 
 #include "sinterdem/core/error.hpp"
 #include "sinterdem/core/interrupt.hpp"
+#include "sinterdem/driver/time_step_control.hpp"
 #include "sinterdem/generate/specimen.hpp"
 
 namespace sdem {
@@ -98,27 +99,9 @@ void Stepper::end_stage() {
     if (error) std::rethrow_exception(error);
 }
 
-// As the run's refresh: the step taken since the last refresh must not exceed the stability limit
-// of the contacts as they are now; "auto" mass scaling follows the stiffness, the automatic step
-// follows the contacts.
+// The run's refresh (driver/time_step_control.hpp), so the stepper takes the run's steps.
 void Stepper::refresh_time_step() {
-    const Simulation::TimeStepBounds b = sim_.time_step_bounds();
-    if (dt_ > b.stability)
-        throw RuntimeFailure(fmt::format(
-            "the time step {:.6g} s exceeds the stability limit {:.6g} s of the contacts of particle {} at t "
-            "= "
-            "{} s (step {}): {}",
-            dt_, b.stability, b.particle, sim_.time(), sim_.steps(),
-            explicit_dt_ > 0.0 ? "give a smaller [simulation] time_step"
-                               : "the contacts stiffened faster than the automatic time step follows; lower "
-                                 "time_step_safety"));
-    Simulation::TimeStepBounds now = b;
-    if (sim_.mass_scaling_auto()) {
-        sim_.adapt_mass_scaling();
-        now = sim_.time_step_bounds();
-    }
-    if (explicit_dt_ > 0.0) return;
-    dt_ = now.automatic(sim_.config().simulation.time_step_safety);
+    dt_ = refreshed_time_step(sim_, dt_, explicit_dt_, warned_above_bound_);
 }
 
 }  // namespace sdem

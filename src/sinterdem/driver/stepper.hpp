@@ -48,7 +48,8 @@ class Stepper {
 
     Simulation sim_;
     double explicit_dt_ = 0.0, dt_ = 0.0;
-    double stage_end_ = 0.0;  // end time of the current stage [s]
+    bool warned_above_bound_ = false;  // the warning for a given step above the bound is given
+    double stage_end_ = 0.0;           // end time of the current stage [s]
     std::size_t stage_ = 0;
     bool finished_ = false;
 };
