@@ -8,6 +8,7 @@
 #include "sinterdem/analysis/elastic_probe.hpp"
 #include "sinterdem/analysis/stress.hpp"
 #include "sinterdem/driver/guards.hpp"
+#include "sinterdem/driver/history_columns.hpp"
 #include "sinterdem/io/case_writer.hpp"
 #include "sinterdem/output/csv.hpp"
 
@@ -54,15 +55,12 @@ void Runner::write_resolved_case() {
 }
 
 void Runner::open_logs() {
-    std::string header =
-        "time,step,stage,temperature,relative_density,sxx,syy,szz,sxy,sxz,syz,sxx_sint,syy_sint,szz_sint,"
-        "sxx_ve,syy_ve,szz_ve,kinetic_energy,contacts,necks,time_step,elastic_energy,kinetic_elastic_"
-        "ratio,"
-        "unbalanced_force_ratio";
-    for (const auto& w : sim_.walls()) header += fmt::format(",{}_pressure,{}_position", w.name, w.name);
-    header += ",rve";
+    std::vector<std::string> walls;
+    for (const auto& w : sim_.walls()) walls.push_back(w.name);
+    std::string header;
+    for (const std::string& c : history_columns(walls, cracks_.enabled()))
+        header += (header.empty() ? "" : ",") + c;
     if (cracks_.enabled()) {
-        header += ",broken_bonds";
         folder_.record("cracks.csv");
         cracks_.open(folder_.path("cracks.csv"));
     }

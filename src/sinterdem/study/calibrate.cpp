@@ -12,6 +12,8 @@
 
 #include "sinterdem/core/error.hpp"
 #include "sinterdem/core/interrupt.hpp"
+#include "sinterdem/driver/cracks.hpp"
+#include "sinterdem/driver/history_columns.hpp"
 #include "sinterdem/output/atomic_file.hpp"
 #include "sinterdem/study/calibration.hpp"
 #include "sinterdem/study/report_tool.hpp"
@@ -66,33 +68,12 @@ void Calibration::validate() {
     }
     double end = 0.0;
     for (const StageConfig& st : case_for(s_.overrides).stages) end += st.duration;
-    std::set<std::string> columns{"time",
-                                  "temperature",
-                                  "relative_density",
-                                  "sxx",
-                                  "syy",
-                                  "szz",
-                                  "sxy",
-                                  "sxz",
-                                  "syz",
-                                  "sxx_sint",
-                                  "syy_sint",
-                                  "szz_sint",
-                                  "sxx_ve",
-                                  "syy_ve",
-                                  "szz_ve",
-                                  "kinetic_energy",
-                                  "contacts",
-                                  "necks",
-                                  "step",
-                                  "time_step",
-                                  "elastic_energy",
-                                  "kinetic_elastic_ratio",
-                                  "unbalanced_force_ratio"};
-    for (const WallConfig& w : base.walls) {
-        columns.insert(w.name + "_pressure");
-        columns.insert(w.name + "_position");
-    }
+    // The numeric columns of history.csv (stage and rve hold names).
+    std::vector<std::string> walls;
+    for (const WallConfig& w : base.walls) walls.push_back(w.name);
+    std::set<std::string> columns;
+    for (const std::string& c : history_columns(walls, CrackLog(base).enabled()))
+        if (c != "stage" && c != "rve") columns.insert(c);
     for (const Target& g : s_.targets) {
         if (g.kind == Target::kSummary) continue;
         if (!columns.count(g.column)) {
